@@ -1,0 +1,48 @@
+"""quadsym: a backstepping-designed PID position controller for quadrotors, from
+symbolic derivation to verified flight code.
+
+Implements and checks Kartal, Kolaric, Lopez, Dogan, Lewis, "Backstepping
+approach for design of PID controller with guaranteed performance for
+micro-air UAV", Control Theory and Technology 18(1):4-18, 2020.
+
+Importing quadsym is cheap: CasADi is imported when a symbolic Function is
+first built, SymPy only by ``quadsym.derivations``.
+"""
+
+from .backstepping import backstepping_function
+from .designfile import design_from_mapping, load_design
+from .errors import DesignFileError, ParameterError, QuadsymError, UnknownPresetError
+from .gains import AxisGains, DesignGains, design_gains, designed_roots
+from .model import model_functions
+from .params import AXES, STANDARD_GRAVITY, AxisDesign, Design, Vehicle, default_lam
+from .pid import integrator_initial_condition, pid_function
+from .presets import preset, preset_names
+from .tracker_params import tracker_parameters
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AXES",
+    "STANDARD_GRAVITY",
+    "AxisDesign",
+    "AxisGains",
+    "Design",
+    "DesignFileError",
+    "DesignGains",
+    "ParameterError",
+    "QuadsymError",
+    "UnknownPresetError",
+    "Vehicle",
+    "backstepping_function",
+    "default_lam",
+    "design_from_mapping",
+    "design_gains",
+    "designed_roots",
+    "integrator_initial_condition",
+    "load_design",
+    "model_functions",
+    "pid_function",
+    "preset",
+    "preset_names",
+    "tracker_parameters",
+]

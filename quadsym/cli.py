@@ -1,0 +1,147 @@
+"""The ``quadsym`` command line.
+
+Bad input of any kind exits with code 2 and one line on stderr; no
+traceback. This module imports neither SymPy, python-control nor matplotlib
+(nor CasADi) on the ``gains`` path, so that command starts fast.
+"""
+
+import argparse
+import json
+import math
+import sys
+
+from .errors import QuadsymError
+
+__all__ = ["main"]
+
+
+class UsageError(QuadsymError):
+    """Bad command-line usage (unknown option, missing value, ...)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, no usage block
+        raise UsageError(message)
+
+
+def _number(option, text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise UsageError(f"{option} expects a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise UsageError(f"{option} must be a finite number, got {text!r}")
+    return value
+
+
+def _per_axis(option, text):
+    """'1.26' -> [1.26]*3; '1.26,1.22,1.0' -> x, y, z; anything else is an error."""
+    if text is None:
+        return None
+    parts = [part.strip() for part in text.split(",")]
+    if len(parts) not in (1, 3):
+        raise UsageError(f"{option} takes 1 value or 3 comma-separated values (x,y,z), got {len(parts)}")
+    values = [_number(option, part) for part in parts]
+    return values * 3 if len(values) == 1 else values
+
+
+def _add_design_options(parser):
+    from .presets import preset_names
+
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument(
+        "--vehicle", metavar="NAME", help=f"embedded design: {', '.join(preset_names())} (default ardrone2)"
+    )
+    source.add_argument("--design", metavar="FILE", help="design file (TOML), see quadsym.designfile")
+    parser.add_argument("--mass", metavar="KG", help="vehicle mass m (kg), overrides the vehicle's")
+    parser.add_argument("--g", metavar="M/S2", help="gravity g (m/s^2), default 9.80665")
+    parser.add_argument("--wn", metavar="W[,WY,WZ]", help="natural frequency wn (rad/s), one or x,y,z")
+    parser.add_argument("--zeta", metavar="Z[,ZY,ZZ]", help="damping ratio zeta (> 0), one or x,y,z")
+    parser.add_argument("--lam", metavar="L[,LY,LZ]", help="sliding weight lambda (1/s); default zeta*wn")
+
+
+def _design_from_args(args):
+    from .designfile import load_design
+    from .presets import preset
+
+    design = load_design(args.design) if args.design else preset(args.vehicle or "ardrone2")
+    mass = None if args.mass is None else _number("--mass", args.mass)
+    gravity = None if args.g is None else _number("--g", args.g)
+    overrides = {
+        "mass": mass,
+        "gravity": gravity,
+        "wn": _per_axis("--wn", args.wn),
+        "zeta": _per_axis("--zeta", args.zeta),
+        "lam": _per_axis("--lam", args.lam),
+    }
+    if any(value is not None for value in overrides.values()):
+        design = design.with_overrides(**overrides)
+    return design
+
+
+def _format_roots(roots):
+    """Real roots as numbers, each complex pair once as re±imj."""
+    out = []
+    for z in roots:
+        if abs(z.imag) < 1e-12:
+            out.append(f"{z.real:.4f}")
+        elif z.imag > 0:
+            out.append(f"{z.real:.4f}±{z.imag:.4f}j")
+    return ", ".join(out)
+
+
+def _gains_table(gains):
+    vehicle = gains.design.vehicle
+    lines = [
+        f"design {gains.design.name}: m = {vehicle.mass:g} kg, g = {vehicle.gravity:g} m/s^2",
+        f"{'axis':<5}{'wn':>7}{'zeta':>7}{'lam':>7}{'Kr':>9}{'Ki':>9}{'P':>9}{'I':>9}{'D':>9}   closed-loop roots",
+    ]
+    for axis, g in gains.axes.items():
+        lines.append(
+            f"{axis:<5}{g.natural_frequency:>7.3f}{g.damping_ratio:>7.3f}{g.lam:>7.3f}"
+            f"{g.kr:>9.4f}{g.ki:>9.4f}{g.p:>9.4f}{g.i:>9.4f}{g.d:>9.4f}   {_format_roots(g.roots)}"
+        )
+    lines += [
+        "units: wn rad/s, lam 1/s, Kr kg/s, Ki kg/s^2 (eq. 15); P rad/m, I rad/(m s), D rad s/m on x, y",
+        "       (eq. 29; on z the same gains act on mu_d/(m g)); roots 1/s of s^3 + gD s^2 + gP s + gI",
+        "       = (s + lam)(s^2 + 2 zeta wn s + wn^2)",
+    ]
+    return "\n".join(lines)
+
+
+def _cmd_gains(args):
+    from .gains import design_gains
+
+    gains = design_gains(_design_from_args(args))
+    if args.json:
+        print(json.dumps(gains.to_dict()))
+    else:
+        print(_gains_table(gains))
+    return 0
+
+
+def _build_parser():
+    parser = _Parser(prog="quadsym", description="Backstepping-designed PID for quadrotors.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    gains = sub.add_parser("gains", help="PID gains and closed-loop roots of a design")
+    _add_design_options(gains)
+    gains.add_argument("--json", action="store_true", help="print one JSON object")
+    gains.set_defaults(run=_cmd_gains)
+    return parser
+
+
+def main(argv=None):
+    """Run the CLI; return the exit code (0 ok, 2 bad input)."""
+    parser = _build_parser()
+    command = "quadsym"
+    try:
+        args = parser.parse_args(argv)
+        command = f"quadsym {args.command}"
+        return args.run(args)
+    except QuadsymError as exc:
+        message = " ".join(str(exc).split())  # one line, whatever the message held
+        print(f"{command}: error: {message}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return 0
