@@ -82,5 +82,6 @@ def lyapunov_derivative(general_p1=False):
         "P2": p2,
         "r": r,
         "rho": rho,
+        "r_dot": r_dot,
         "force_error": force_error,
     }

@@ -42,4 +42,4 @@ def error_dynamics_printed(r, rho, force_error, mass, kr, ki):
 
 def body_frame_error_printed(rotation, e):
     """Eq. (31) as printed: e_B = R e, with the full attitude R of (4)."""
-    return rotation * e
+    return rotation @ e

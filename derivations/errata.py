@@ -1,0 +1,235 @@
+"""The record of where the paper's printed equations differ from the derivation.
+
+One entry per discrepancy, each naming the test that shows it. ``ERRATA.md``
+at the top of the repository is generated from this list::
+
+    python -m quadsym.derivations.errata           # rewrite ERRATA.md
+    python -m quadsym.derivations.errata --check   # exit 1 if it is stale
+
+and a test keeps the two in step. Later work adds its entries here.
+"""
+
+import argparse
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["Erratum", "ERRATA", "render_markdown", "main"]
+
+
+@dataclass(frozen=True)
+class Erratum:
+    """One discrepancy between the paper and the derivation.
+
+    Attributes
+    ----------
+    equations : str
+        Equation numbers concerned, e.g. "(1), (42)".
+    printed : str
+        What the paper prints (plain-text maths).
+    corrected : str
+        What the derivation gives, and quadsym uses.
+    why : str
+        How the derivation shows it.
+    tests : tuple of str
+        pytest node ids of the tests that show it.
+    where : str
+        The code that implements the corrected form.
+    """
+
+    equations: str
+    printed: str
+    corrected: str
+    why: str
+    tests: tuple
+    where: str
+
+
+ERRATA = (
+    Erratum(
+        equations="(1), (42)",
+        printed="w_B = [[1, 0, -s th], [0, c th, c th s ph], [0, -s ph, c th c ph]] eta_dot",
+        corrected="w_B = [[1, 0, -s th], [0, c ph, s ph c th], [0, -s ph, c ph c th]] eta_dot",
+        why=(
+            "The body rates of the 3-2-1 sequence satisfy S(w_B) = -R_dot R^T for the R of (4). "
+            "The corrected matrix satisfies it identically; the printed (2,2) entry cos(theta) "
+            "leaves q wrong by theta_dot (cos(theta) - cos(phi))."
+        ),
+        tests=(
+            "tests/test_model.py::test_euler_rates_satisfy_rotation_identity",
+            "tests/test_model.py::test_printed_euler_rates_fail_rotation_identity",
+        ),
+        where="quadsym/equations.py: euler_rate_matrix",
+    ),
+    Erratum(
+        equations="(2)",
+        printed="I_B w_dot = S(w_B) I_B w_B + tau_B",
+        corrected="I_B w_dot = -S(w_B) I_B w_B + tau_B   (S(w) x = w x x, the S that (1) implies)",
+        why=(
+            "Without torque the angular momentum R^T I w in the Earth frame is constant (Euler). "
+            "With the corrected sign its time derivative along the model is zero; with the "
+            "printed sign it is 2 R^T (w x I w), non-zero for any asymmetric spin."
+        ),
+        tests=(
+            "tests/test_model.py::test_angular_momentum_conserved",
+            "tests/test_model.py::test_printed_rotational_dynamics_break_angular_momentum",
+        ),
+        where="quadsym/equations.py: rotational_dynamics",
+    ),
+    Erratum(
+        equations="(3)",
+        printed="m U_dot = [0 0 mu]^T - R F_g",
+        corrected="m U_dot = [0 0 mu]^T - R F_g - m w_B x U",
+        why=(
+            "U is measured in the rotating body frame, so d/dt (R^T U) = R^T (U_dot + w x U). "
+            "With the transport term the body-frame model reproduces the Earth-frame (5) "
+            "exactly; without it the two disagree whenever the vehicle rotates while moving."
+        ),
+        tests=(
+            "tests/test_model.py::test_body_and_earth_translational_dynamics_agree",
+            "tests/test_model.py::test_printed_body_dynamics_disagree_with_earth_frame",
+        ),
+        where="quadsym/equations.py: body_translational_dynamics",
+    ),
+    Erratum(
+        equations="(12), (48), (50)",
+        printed="m r_dot = -K_r r - K_i int r dt + F~_d",
+        corrected="m r_dot = -K_r r - K_i int r dt - F~_d, hence L_dot = -r^T (P1 K_r/m) r - r^T P1 F~_d/m",
+        why=(
+            "Substituting (7) with F~_d = F - F_d and the force (11) into the derivative of (9) "
+            "gives -F~_d (the force error enters m xi_ddot with +, and e = xi_d - xi with -). "
+            "The sign carries into (48) and (50)."
+        ),
+        tests=(
+            "tests/test_backstepping.py::test_error_dynamics_derived",
+            "tests/test_backstepping.py::test_printed_error_dynamics_sign",
+            "tests/test_lyapunov.py::test_lyapunov_derivative_closed_form",
+        ),
+        where="derivations/backstepping.py: error_dynamics",
+    ),
+    Erratum(
+        equations="(29), (30)",
+        printed=(
+            "theta_d = [1 0 0][xi_dd/g + (K_r lam + K_i)/(mg) e + (m lam + K_r)/(mg) e_dot + "
+            "K_i lam/(mg) int e dt], phi_d = -[0 1 0][...]"
+        ),
+        corrected=(
+            "the same P, I, D, plus the constant -K_i (e(0) + lam sigma(0))/(mg) from "
+            "int_0^t r = e - e(0) + lam (sigma - sigma(0)); zero only if the integrator starts at "
+            "sigma(0) = -e(0)/lam. The Earth-frame components are right only for psi_d = 0: in "
+            "general theta_d = (a_x cos psi + a_y sin psi)/g, phi_d = (a_x sin psi - a_y cos psi)/g "
+            "with a = xi_dd + g (P e + D e_dot + I int e)."
+        ),
+        why=(
+            "Coefficient extraction of (11) substituted into (22)-(23) with f_z,d = mg gives "
+            "exactly the printed P, I, D (they are right), a constant term the paper drops, and "
+            "cos/sin psi_d factors. With the integrator started at 0 the PID and the backstepping "
+            "law differ by K_i e(0)/(mg) rad, for ever. Replacing f_z,d by m g (26) is an "
+            "approximation, not an error; its exact size is derived as well."
+        ),
+        tests=(
+            "tests/test_pid_derivation.py::test_derived_gains_equal_closed_form",
+            "tests/test_pid_derivation.py::test_dropped_constant_vanishes_only_for_integrator_start",
+            "tests/test_pid_law.py::test_pid_equals_small_angle_backstepping_with_integrator_start",
+            "tests/test_pid_law.py::test_pid_with_zero_integrator_start_is_offset",
+            "tests/test_pid_derivation.py::test_yaw_coefficients",
+        ),
+        where="quadsym/equations.py: pid_acceleration, pid_attitude; quadsym/pid.py: integrator_initial_condition",
+    ),
+    Erratum(
+        equations="(31), (37), (38)",
+        printed="e_B = R e with the full attitude R of (4); (37)-(38) apply P, I, D to e_B and its derivative and integral",
+        corrected=(
+            "rotate the Earth-frame PID output by the yaw alone: [theta_d, -phi_d] g = Rz(psi)^T "
+            "[a_x, a_y]; the integral is of the Earth-frame error"
+        ),
+        why=(
+            "(22)-(23) contain psi_d only. The full R also mixes the altitude error into theta_d "
+            "and phi_d through the current roll and pitch, and d/dt (R e) != R e_dot when the "
+            "vehicle rotates, so (37)-(38) are not the derived law unless phi = theta = 0 and "
+            "psi is constant."
+        ),
+        tests=("tests/test_pid_law.py::test_printed_body_frame_error_is_not_the_derived_law",),
+        where="quadsym/equations.py: pid_attitude",
+    ),
+    Erratum(
+        equations="(51)",
+        printed="L_dot = -r^T (P1 K_r/m) r, 'which is negative definite'",
+        corrected=(
+            "negative semi-definite in the state (r, int r): it is 0 for r = 0, int r != 0. "
+            "Asymptotic stability follows by LaSalle (r = 0 for all t forces int r = 0 through "
+            "(12)), and needs P1 to commute with K_i (e.g. diagonal) for (49) to be symmetric."
+        ),
+        why="The derived L_dot does not depend on int r; on r = 0 it vanishes while L > 0.",
+        tests=(
+            "tests/test_lyapunov.py::test_lyapunov_derivative_is_only_semidefinite",
+            "tests/test_lyapunov.py::test_lasalle_invariant_set_is_origin",
+            "tests/test_lyapunov.py::test_general_p1_breaks_cancellation",
+        ),
+        where="derivations/lyapunov.py",
+    ),
+    Erratum(
+        equations="(17), (18)",
+        printed="theta_d = tan^-1((f_x cos psi + f_y sin psi)/f_z), phi_d = tan^-1(cos theta_d (...)/f_z)",
+        corrected=(
+            "undefined at f_z,d = 0 and, for f_z,d < 0, tan^-1 of the ratio silently points the "
+            "thrust the wrong way. quadsym raises f_z,d to a floor f_z,min > 0 (default 0.1 m g) "
+            "before solving with atan2: tilt < pi/2, finite outputs, a flag raised; exact (17)-(19) "
+            "wherever f_z,d >= f_z,min"
+        ),
+        why="Not a misprint but an unstated domain; the behaviour is defined and tested.",
+        tests=(
+            "tests/test_backstepping.py::test_inverse_kinematics_reproduce_desired_force",
+            "tests/test_backstepping.py::test_small_or_negative_fz_is_defined",
+        ),
+        where="quadsym/equations.py: inverse_kinematics",
+    ),
+)
+
+
+def render_markdown():
+    """The text of ERRATA.md."""
+    lines = [
+        "# Errata: where quadsym departs from the paper",
+        "",
+        "Kartal, Kolaric, Lopez, Dogan, Lewis, \"Backstepping approach for design of PID controller with",
+        "guaranteed performance for micro-air UAV\", Control Theory and Technology 18(1):4-18, 2020.",
+        "",
+        "Generated by `python -m quadsym.derivations.errata` from `derivations/errata.py`; do not edit by hand.",
+        "Each entry names the tests that show it: the printed form fails a check the corrected form passes.",
+        "",
+    ]
+    for n, item in enumerate(ERRATA, 1):
+        lines += [
+            f"## {n}. Eq. {item.equations}",
+            "",
+            f"- **Printed:** {item.printed}",
+            f"- **Derived (used):** {item.corrected}",
+            f"- **Why:** {item.why}",
+            f"- **Code:** `{item.where}`",
+            "- **Tests:** " + ", ".join(f"`{t}`" for t in item.tests),
+            "",
+        ]
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    """Write ERRATA.md (or, with --check, report whether it is current)."""
+    parser = argparse.ArgumentParser(prog="python -m quadsym.derivations.errata")
+    parser.add_argument("--out", default="ERRATA.md", help="file to write (default ERRATA.md)")
+    parser.add_argument("--check", action="store_true", help="exit 1 if the file differs from the record")
+    args = parser.parse_args(argv)
+    path = Path(args.out)
+    text = render_markdown()
+    if args.check:
+        current = path.read_text() if path.exists() else ""
+        if current != text:
+            print(f"{path} is stale: run python -m quadsym.derivations.errata", file=sys.stderr)
+            return 1
+        return 0
+    path.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
