@@ -47,8 +47,8 @@ def lyapunov_derivative(general_p1=False):
     dict
         ``L``, ``L_dot`` (along the dynamics, F~_d kept), ``expected`` =
         -r^T (P1 K_r/m) r - r^T P1 F~_d / m, ``difference`` = expand(L_dot -
-        expected), ``P1``, ``P2`` and the state vectors ``r``, ``rho``,
-        ``force_error``.
+        expected), ``P1``, ``P2``, the state vectors ``r``, ``rho``,
+        ``force_error``, and ``r_dot``: the corrected (12) in those symbols.
     """
     s = tracker_symbols()
     dyn = error_dynamics(s)

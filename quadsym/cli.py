@@ -12,7 +12,7 @@ import sys
 
 from .errors import QuadsymError
 
-__all__ = ["main"]
+__all__ = ["main", "add_design_options", "design_from_args"]
 
 
 class UsageError(QuadsymError):
@@ -45,7 +45,8 @@ def _per_axis(option, text):
     return values * 3 if len(values) == 1 else values
 
 
-def _add_design_options(parser):
+def add_design_options(parser):
+    """Add --vehicle/--design/--mass/--g/--wn/--zeta/--lam to an argparse parser."""
     from .presets import preset_names
 
     source = parser.add_mutually_exclusive_group()
@@ -60,7 +61,8 @@ def _add_design_options(parser):
     parser.add_argument("--lam", metavar="L[,LY,LZ]", help="sliding weight lambda (1/s); default zeta*wn")
 
 
-def _design_from_args(args):
+def design_from_args(args):
+    """The Design that parsed design options describe (raises QuadsymError)."""
     from .designfile import load_design
     from .presets import preset
 
@@ -112,7 +114,7 @@ def _gains_table(gains):
 def _cmd_gains(args):
     from .gains import design_gains
 
-    gains = design_gains(_design_from_args(args))
+    gains = design_gains(design_from_args(args))
     if args.json:
         print(json.dumps(gains.to_dict()))
     else:
@@ -125,7 +127,7 @@ def _build_parser():
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
     gains = sub.add_parser("gains", help="PID gains and closed-loop roots of a design")
-    _add_design_options(gains)
+    add_design_options(gains)
     gains.add_argument("--json", action="store_true", help="print one JSON object")
     gains.set_defaults(run=_cmd_gains)
     return parser

@@ -22,6 +22,7 @@ __all__ = [
     "integral_pid_gain",
     "derivative_gain",
     "error_polynomial",
+    "designed_pair",
     "designed_roots",
     "AxisGains",
     "DesignGains",
@@ -63,22 +64,26 @@ def error_polynomial(gravity, p, i, d):
     return [1.0, gravity * d, gravity * p, gravity * i]
 
 
+def designed_pair(natural_frequency, damping_ratio):
+    """Roots of s^2 + 2 zeta wn s + wn^2, the designed sliding dynamics (14)-(15) (1/s)."""
+    wn, zeta = natural_frequency, damping_ratio
+    if zeta < 1.0:
+        wd = wn * math.sqrt(1.0 - zeta**2)
+        return [complex(-zeta * wn, -wd), complex(-zeta * wn, wd)]
+    spread = wn * math.sqrt(zeta**2 - 1.0)
+    return [complex(-zeta * wn - spread, 0.0), complex(-zeta * wn + spread, 0.0)]
+
+
 def designed_roots(natural_frequency, damping_ratio, lam):
-    """Where the design puts the roots: -lambda and the roots of s^2 + 2 zeta wn s + wn^2.
+    """Where the design puts the outer loop's roots: -lambda and :func:`designed_pair`.
 
     Returns
     -------
     list of complex
         Three roots (1/s), sorted by real part then imaginary part.
     """
-    wn, zeta = natural_frequency, damping_ratio
-    if zeta < 1.0:
-        wd = wn * math.sqrt(1.0 - zeta**2)
-        pair = [complex(-zeta * wn, -wd), complex(-zeta * wn, wd)]
-    else:
-        spread = wn * math.sqrt(zeta**2 - 1.0)
-        pair = [complex(-zeta * wn - spread, 0.0), complex(-zeta * wn + spread, 0.0)]
-    return sorted([complex(-lam, 0.0)] + pair, key=lambda z: (z.real, z.imag))
+    roots = [complex(-lam, 0.0)] + designed_pair(natural_frequency, damping_ratio)
+    return sorted(roots, key=lambda z: (z.real, z.imag))
 
 
 @dataclass(frozen=True)

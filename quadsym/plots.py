@@ -1,0 +1,48 @@
+"""Figures. Computing lives elsewhere; these functions only draw (matplotlib, imported here)."""
+
+__all__ = ["pole_map_plot"]
+
+
+def pole_map_plot(gains, path):
+    """Draw the outer-loop poles of every axis on the s-plane, the designed ones marked, and save.
+
+    Parameters
+    ----------
+    gains : DesignGains
+    path : str or os.PathLike
+        PNG file to write.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .gains import designed_roots
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.8), layout="constrained")
+    markers = {"x": ("o", "tab:blue"), "y": ("s", "tab:orange"), "z": ("^", "tab:green")}
+    for axis, g in gains.axes.items():
+        marker, colour = markers[axis]
+        ax.scatter([z.real for z in g.roots], [z.imag for z in g.roots], marker=marker, s=60,
+                   facecolors="none", edgecolors=colour, label=f"{axis}: computed from P, I, D")
+        want = designed_roots(g.natural_frequency, g.damping_ratio, g.lam)
+        ax.scatter([z.real for z in want], [z.imag for z in want], marker="+", s=120, color=colour,
+                   label=f"{axis}: designed (wn={g.natural_frequency:g}, zeta={g.damping_ratio:g}, lam={g.lam:.3g})")
+    ax.axvline(0, color="0.5", lw=0.8)
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set_xlabel("Re s (1/s)")
+    ax.set_ylabel("Im s (1/s)")
+    ax.set_title(f"Outer-loop poles, design {gains.design.name}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
