@@ -12,7 +12,7 @@ import sys
 
 from .errors import QuadsymError
 
-__all__ = ["main", "add_design_options", "design_from_args"]
+__all__ = ["main", "add_design_options", "design_from_args", "gains_table"]
 
 
 class UsageError(QuadsymError):
@@ -92,7 +92,8 @@ def _format_roots(roots):
     return ", ".join(out)
 
 
-def _gains_table(gains):
+def gains_table(gains):
+    """The human-readable gains table `quadsym gains` prints."""
     vehicle = gains.design.vehicle
     lines = [
         f"design {gains.design.name}: m = {vehicle.mass:g} kg, g = {vehicle.gravity:g} m/s^2",
@@ -118,7 +119,7 @@ def _cmd_gains(args):
     if args.json:
         print(json.dumps(gains.to_dict()))
     else:
-        print(_gains_table(gains))
+        print(gains_table(gains))
     return 0
 
 

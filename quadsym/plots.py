@@ -1,6 +1,6 @@
 """Figures. Computing lives elsewhere; these functions only draw (matplotlib, imported here)."""
 
-__all__ = ["pole_map_plot"]
+__all__ = ["pole_map_plot", "outer_loop_response_plot"]
 
 
 def pole_map_plot(gains, path):
@@ -42,6 +42,47 @@ def pole_map_plot(gains, path):
     ax.set_title(f"Outer-loop poles, design {gains.design.name}")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, loc="best")
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def outer_loop_response_plot(gains, responses, path):
+    """Plot :func:`quadsym.response.outer_loop_responses` and save as PNG.
+
+    Parameters
+    ----------
+    gains : DesignGains
+    responses : dict
+        As returned by ``outer_loop_responses``.
+    path : str or os.PathLike
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True, layout="constrained")
+    for axis, r in responses.items():
+        top.plot(r["t"], r["error_from_offset"], label=f"{axis}")
+        bottom.plot(r["t"], r["reference_step"], label=f"{axis}: overshoot {100 * r['overshoot_m']:.0f} %")
+    top.set_ylabel("error e (m)")
+    top.set_title("Guaranteed: error after a 1 m offset, integrator at -e(0)/lam", fontsize=10)
+    bottom.axhline(1.0, color="0.5", lw=0.8, ls="--")
+    bottom.set_ylabel("position (m)")
+    bottom.set_xlabel("t (s)")
+    bottom.set_title("Reference step of 1 m, no feed-forward: the PID's zeros add overshoot", fontsize=10)
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"Outer loop, perfect attitude loop, design {gains.design.name}")
     path = Path(path)
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -1,0 +1,38 @@
+# Two commands do all the set-up on a fresh machine:
+#   make demo   - install into .venv, regenerate and verify the default design's gains, write out/
+#   make test   - install into .venv and run the whole test suite
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+OUT    ?= out
+
+.PHONY: demo test bench errata clean
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test]" > $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
+	touch $(STAMP)
+
+demo: $(STAMP)
+	mkdir -p $(OUT)
+	$(BIN)/quadsym gains | tee $(OUT)/gains.txt
+	$(BIN)/quadsym gains --json > $(OUT)/gains.json
+	$(BIN)/python -m quadsym.verify.roots --out $(OUT)
+	$(BIN)/python -m quadsym.derivations.errata --check
+	$(BIN)/python -m quadsym.report --out $(OUT)
+	@echo "report: $(OUT)/report.md"
+
+# pytest exits 5 when it collects no test: that fails this target like any other failure.
+test: $(STAMP)
+	$(BIN)/pytest
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_gains_startup.py
+
+errata: $(STAMP)
+	$(BIN)/python -m quadsym.derivations.errata
+
+clean:
+	rm -rf $(OUT) build *.egg-info .pytest_cache

@@ -1,0 +1,97 @@
+"""Write ``report.md`` for ``make demo`` from what the demo put in the output directory.
+
+    python -m quadsym.report --out out [--vehicle NAME | --design FILE ...]
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+__all__ = ["write_report", "main"]
+
+
+def write_report(gains, out):
+    """Write the figures and ``report.md`` for ``gains`` into the directory ``out``.
+
+    Parameters
+    ----------
+    gains : DesignGains
+    out : str or os.PathLike
+        Output directory (created if missing). Reads ``roots.json`` there if
+        ``python -m quadsym.verify.roots`` wrote one.
+
+    Returns
+    -------
+    pathlib.Path
+        The report written.
+    """
+    from .cli import gains_table
+    from .plots import outer_loop_response_plot
+    from .response import outer_loop_responses
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    responses = outer_loop_responses(gains)
+    outer_loop_response_plot(gains, responses, out / "response.png")
+    lines = [
+        f"# quadsym demo: design `{gains.design.name}`",
+        "",
+        "## Gains",
+        "",
+        "```",
+        gains_table(gains),
+        "```",
+        "",
+        "Machine-readable: [gains.json](gains.json).",
+        "",
+    ]
+    roots_file = out / "roots.json"
+    if roots_file.exists():
+        roots = json.loads(roots_file.read_text())
+        lines += ["## Root locations", "", "| claim | value | bound | result |", "|---|---|---|---|"]
+        for c in roots["claims"]:
+            lines.append(f"| {c['name']} | {c['value']:.3g} | {c['bound']:g} | {'pass' if c['passed'] else 'FAIL'} |")
+        lines += ["", f"Overall: **{'pass' if roots['passed'] else 'FAIL'}** ([roots.json](roots.json)).", "",
+                  "![pole map](poles.png)", ""]
+    lines += [
+        "## Outer-loop response (perfect attitude loop)",
+        "",
+        "The guarantee is about the error dynamics: with the integrator started at -e(0)/lambda the",
+        "error decays with the designed poles only. A raw reference step without feed-forward also",
+        "excites the PID's zeros: overshoot per axis "
+        + ", ".join(f"{a} {100 * r['overshoot_m']:.1f} %" for a, r in responses.items()) + ".",
+        "",
+        "![responses](response.png)",
+        "",
+        "## Errata",
+        "",
+        "Where the implementation departs from the printed paper: [ERRATA.md](../ERRATA.md).",
+        "",
+    ]
+    path = out / "report.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+def main(argv=None):
+    """Command-line entry: write the report of a design into --out."""
+    from .cli import add_design_options, design_from_args
+    from .errors import QuadsymError
+    from .gains import design_gains
+
+    parser = argparse.ArgumentParser(prog="python -m quadsym.report", description=__doc__.splitlines()[0])
+    add_design_options(parser)
+    parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out)")
+    args = parser.parse_args(argv)
+    try:
+        gains = design_gains(design_from_args(args))
+    except QuadsymError as exc:
+        print(f"quadsym.report: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
+    print(write_report(gains, args.out))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
