@@ -13,6 +13,8 @@ all axes or a list of three for x, y, z)::
     thrust_factor = 9.2e-6    # N s^2
     drag_factor = 2.3e-7      # N m s^2
     inertia = [2.2e-3, 2.9e-3, 4.8e-3]   # kg m^2
+    max_rotor_speed = 474.0   # rad/s (optional)
+    motor_time_constant = 0.02   # s (optional, default 0)
 
     [design]                  # required without a preset
     wn = [1.26, 1.22, 1.26]   # rad/s
@@ -40,7 +42,10 @@ _VEHICLE_KEYS = {
     "thrust_factor": "thrust_factor",
     "drag_factor": "drag_factor",
     "inertia": "inertia",
+    "max_rotor_speed": "max_rotor_speed",
+    "motor_time_constant": "motor_time_constant",
 }
+_OPTIONAL_VEHICLE_KEYS = {"g", "max_rotor_speed", "motor_time_constant"}
 _DESIGN_KEYS = {"wn", "zeta", "lam"}
 
 
@@ -99,8 +104,9 @@ def design_from_mapping(data, source="design"):
             fields = {_VEHICLE_KEYS[k]: v for k, v in vehicle_table.items()}
             vehicle = replace(base.vehicle, name=name or base.vehicle.name, **fields)
             axes = base.axes
+            attitude = base.attitude
         else:
-            missing = sorted(set(_VEHICLE_KEYS) - set(vehicle_table) - {"g"})
+            missing = sorted(set(_VEHICLE_KEYS) - set(vehicle_table) - _OPTIONAL_VEHICLE_KEYS)
             if missing:
                 raise DesignFileError(f"{source}: missing key vehicle.{missing[0]} (required without a preset)")
             for key in ("wn", "zeta"):
@@ -109,6 +115,7 @@ def design_from_mapping(data, source="design"):
             fields = {_VEHICLE_KEYS[k]: v for k, v in vehicle_table.items()}
             vehicle = Vehicle(name=name or "custom", **fields)
             axes = None
+            attitude = None
         per_axis = {k: _per_axis(k, v, source) for k, v in design_table.items()}
         result = {}
         for i, axis in enumerate(AXES):
@@ -121,7 +128,7 @@ def design_from_mapping(data, source="design"):
             else:
                 lam = None
             result[axis] = AxisDesign(wn, zeta, lam, axis=axis)
-        return Design(vehicle, name=name or vehicle.name, **result)
+        return Design(vehicle, name=name or vehicle.name, attitude=attitude, **result)
     except DesignFileError:
         raise
     except QuadsymError as exc:

@@ -27,6 +27,7 @@ __all__ = [
     "AxisGains",
     "DesignGains",
     "design_gains",
+    "attitude_gains",
 ]
 
 
@@ -204,3 +205,37 @@ def design_gains(design):
         roots = _polynomial_roots(error_polynomial(g, p, i, d))
         per_axis[axis] = AxisGains(axis, ax.natural_frequency, ax.damping_ratio, ax.lam, kr, ki, p, i, d, roots)
     return DesignGains(design, **per_axis)
+
+
+def attitude_gains(design):
+    """Gains of the inner attitude PID (41): the outer loop's pole placement on the rotor input.
+
+    Each angle is a double integrator driven by its speed increment,
+    angle_ddot = b Delta Omega with b = (torque per rad/s of increment) / inertia
+    (:func:`quadsym.attitude_equations.torque_gains`). The PID of (41) then
+    gives s^3 + b D s^2 + b P s + b I, and the same closed forms as (29) with
+    b in place of g and m = 1 place its roots at -lam and the designed pair.
+
+    Parameters
+    ----------
+    design : Design
+
+    Returns
+    -------
+    dict
+        ``p``, ``i``, ``d``: lists (roll, pitch, yaw) in rad/s per rad,
+        rad/s per (rad s), rad/s per (rad/s); ``b``: the input gains (1/s).
+    """
+    from .attitude_equations import torque_gains
+
+    v = design.vehicle
+    omega_h = v.hover_rotor_speed
+    b = [k / j for k, j in zip(torque_gains(v.arm_length, v.thrust_factor, v.drag_factor, omega_h), v.inertia)]
+    out = {"p": [], "i": [], "d": [], "b": b}
+    for ax, bk in zip(design.attitude, b):
+        kr = sliding_gain(1.0, ax.natural_frequency, ax.damping_ratio)
+        ki = integral_gain(1.0, ax.natural_frequency)
+        out["p"].append(proportional_gain(1.0, bk, kr, ki, ax.lam))
+        out["i"].append(integral_pid_gain(1.0, bk, ki, ax.lam))
+        out["d"].append(derivative_gain(1.0, bk, kr, ax.lam))
+    return out

@@ -12,7 +12,7 @@ from numbers import Real
 
 from .errors import ParameterError
 
-__all__ = ["STANDARD_GRAVITY", "AXES", "Vehicle", "AxisDesign", "Design", "default_lam"]
+__all__ = ["STANDARD_GRAVITY", "AXES", "DEFAULT_ATTITUDE", "Vehicle", "AxisDesign", "Design", "default_lam"]
 
 #: Standard gravity (m/s^2), the conventional value (CGPM 1901, ISO 80000-3).
 STANDARD_GRAVITY = 9.80665
@@ -82,6 +82,12 @@ class Vehicle:
         Principal moments of inertia (Ixx, Iyy, Izz) in the body frame (kg m^2).
     gravity : float, optional
         Gravitational acceleration g (m/s^2). Default: standard gravity.
+    max_rotor_speed : float, optional
+        Largest rotor speed (rad/s). Default: sqrt(2) Omega_h, a
+        thrust-to-weight ratio of 2 (ASSUMPTION where no figure is known).
+    motor_time_constant : float, optional
+        First-order lag of the rotor speed behind its command (s); 0 means
+        the rotors follow instantly. Default 0.
     notes : dict, optional
         Where each value comes from; not validated, not compared.
 
@@ -99,6 +105,8 @@ class Vehicle:
     drag_factor: float
     inertia: tuple
     gravity: float = STANDARD_GRAVITY
+    max_rotor_speed: float = None
+    motor_time_constant: float = 0.0
     notes: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self):
@@ -121,6 +129,15 @@ class Vehicle:
                 "inertia", inertia, "principal moments of a rigid body (each <= sum of the other two)"
             )
         set_(self, "inertia", inertia)
+        hover = math.sqrt(self.mass * self.gravity / (4.0 * self.thrust_factor))
+        if self.max_rotor_speed is None:
+            set_(self, "max_rotor_speed", math.sqrt(2.0) * hover)
+        else:
+            set_(self, "max_rotor_speed", _positive("max_rotor_speed", self.max_rotor_speed, "rad/s"))
+        lag = self.motor_time_constant
+        if isinstance(lag, bool) or not isinstance(lag, Real) or not math.isfinite(lag) or lag < 0:
+            raise ParameterError("motor_time_constant", lag, "a finite number >= 0 (s)")
+        set_(self, "motor_time_constant", float(lag))
 
     @property
     def hover_rotor_speed(self):
@@ -137,6 +154,8 @@ class Vehicle:
             "thrust_factor": self.thrust_factor,
             "drag_factor": self.drag_factor,
             "inertia": list(self.inertia),
+            "max_rotor_speed": self.max_rotor_speed,
+            "motor_time_constant": self.motor_time_constant,
         }
 
 
@@ -172,6 +191,15 @@ class AxisDesign:
         object.__setattr__(self, "lam", lam)
 
 
+#: Default inner-loop design (roll, pitch, yaw). ASSUMPTION: an attitude loop about ten
+#: times faster than the outer loops' ~1 rad/s (roll/pitch 8 rad/s, yaw 4 rad/s), well damped.
+DEFAULT_ATTITUDE = (
+    AxisDesign(8.0, 0.8, axis="roll"),
+    AxisDesign(8.0, 0.8, axis="pitch"),
+    AxisDesign(4.0, 0.8, axis="yaw"),
+)
+
+
 @dataclass(frozen=True)
 class Design:
     """A complete design: the vehicle and one :class:`AxisDesign` per axis.
@@ -183,6 +211,10 @@ class Design:
         Per-axis designs. x is driven by pitch, y by roll, z by thrust.
     name : str, optional
         Design name (defaults to the vehicle's).
+    attitude : tuple of 3 AxisDesign, optional
+        Inner attitude loop (41) designs for roll, pitch and yaw: the same
+        third-order pole placement as the outer loop, on the rotor-speed
+        input. Default :data:`DEFAULT_ATTITUDE`.
     """
 
     vehicle: Vehicle
@@ -190,6 +222,7 @@ class Design:
     y: AxisDesign
     z: AxisDesign
     name: str = ""
+    attitude: tuple = None
 
     def __post_init__(self):
         if not isinstance(self.vehicle, Vehicle):
@@ -199,6 +232,10 @@ class Design:
                 raise ParameterError(f"design.{axis}", getattr(self, axis), "a quadsym.AxisDesign")
         if not self.name:
             object.__setattr__(self, "name", self.vehicle.name)
+        attitude = DEFAULT_ATTITUDE if self.attitude is None else tuple(self.attitude)
+        if len(attitude) != 3 or not all(isinstance(a, AxisDesign) for a in attitude):
+            raise ParameterError("attitude", self.attitude, "three AxisDesign (roll, pitch, yaw)")
+        object.__setattr__(self, "attitude", attitude)
 
     @property
     def axes(self):
@@ -242,4 +279,4 @@ class Design:
             else:
                 new_lam = None
             axes[axis] = AxisDesign(new_wn, new_zeta, new_lam, axis=axis)
-        return Design(vehicle, name=self.name, **axes)
+        return Design(vehicle, name=self.name, attitude=self.attitude, **axes)

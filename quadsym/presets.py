@@ -25,6 +25,7 @@ _ARDRONE2 = Vehicle(
     thrust_factor=_ARDRONE2_MASS * 9.80665 / (4.0 * _ARDRONE2_HOVER_PROP_SPEED**2),
     drag_factor=0.025 * _ARDRONE2_MASS * 9.80665 / (4.0 * _ARDRONE2_HOVER_PROP_SPEED**2),
     inertia=(2.2e-3, 2.9e-3, 4.8e-3),
+    motor_time_constant=0.03,
     notes={
         "mass": "manufacturer's figure: 420 g with the indoor hull the paper flew with (Sec. 7.1, Fig. 6)",
         "arm_length": "ASSUMPTION: centre-to-rotor distance estimated from the airframe; the paper gives none",
@@ -40,6 +41,8 @@ _ARDRONE2 = Vehicle(
             "ASSUMPTION: representative of published grey-box identifications of the AR.Drone 2.0 "
             "(order 2e-3, 3e-3, 5e-3 kg m^2); the paper gives none"
         ),
+        "max_rotor_speed": "ASSUMPTION: sqrt(2) Omega_h, a thrust-to-weight ratio of 2",
+        "motor_time_constant": "ASSUMPTION: 30 ms, the order of small brushless/coreless propulsion",
     },
 )
 _ARDRONE2_DESIGN = Design(
@@ -62,6 +65,8 @@ _CRAZYFLIE = Vehicle(
     thrust_factor=3.16e-10 * _RPM2_PER_RAD2,
     drag_factor=7.94e-12 * _RPM2_PER_RAD2,
     inertia=(1.395e-5, 1.436e-5, 2.173e-5),
+    max_rotor_speed=2500.0,
+    motor_time_constant=0.03,
     notes={
         "mass": "Bitcraze: Crazyflie 2.1 take-off weight 27 g",
         "arm_length": "Bitcraze: 92 mm motor-to-motor diagonal, so 46 mm centre to rotor",
@@ -71,6 +76,8 @@ _CRAZYFLIE = Vehicle(
         ),
         "drag_factor": "Foerster (ETH 2015): kM = 7.94e-12 N m/rpm^2, converted to rad/s",
         "inertia": "Foerster (ETH 2015): Ixx, Iyy, Izz = 1.395e-5, 1.436e-5, 2.173e-5 kg m^2",
+        "max_rotor_speed": "about 2500 rad/s, the figure open Crazyflie simulators use (thrust-stand based)",
+        "motor_time_constant": "ASSUMPTION: 30 ms for the 7 mm coreless motors",
     },
 )
 # ASSUMPTION: no identification of a Crazyflie attitude loop in the paper's sense exists;
@@ -82,6 +89,10 @@ _CRAZYFLIE_DESIGN = Design(
     y=AxisDesign(2.0, 0.7, axis="y"),
     z=AxisDesign(2.0, 0.7, axis="z"),
     name="crazyflie",
+    # ASSUMPTION: the Crazyflie's attitude loop is fast (tens of rad/s); 20 rad/s keeps ten
+    # times the outer loop's bandwidth and stays inside the 500 Hz inner rate.
+    attitude=(AxisDesign(20.0, 0.8, axis="roll"), AxisDesign(20.0, 0.8, axis="pitch"),
+              AxisDesign(8.0, 0.8, axis="yaw")),
 )
 
 #: Embedded designs by name.

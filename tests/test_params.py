@@ -57,7 +57,9 @@ def test_presets_are_physical():
     for name in preset_names():
         v = preset(name).vehicle
         assert 4 * v.thrust_factor * v.hover_rotor_speed**2 == pytest.approx(v.mass * v.gravity, rel=1e-14)
-        assert set(v.notes) == {"mass", "arm_length", "thrust_factor", "drag_factor", "inertia"}
+        assert set(v.notes) == {"mass", "arm_length", "thrust_factor", "drag_factor", "inertia", "max_rotor_speed",
+                                "motor_time_constant"}
+        assert v.max_rotor_speed > v.hover_rotor_speed
     ar = preset("ardrone2")
     assert ar.vehicle.mass == 0.42  # manufacturer's figure with the indoor hull
     assert (ar.x.natural_frequency, ar.x.damping_ratio) == (1.26, 0.60)  # paper, Sec. 8, pitch

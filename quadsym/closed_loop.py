@@ -1,0 +1,172 @@
+"""The closed loop as CasADi Functions: inner attitude loop + mixer at the plant rate,
+outer position law at the controller rate with zero-order hold.
+
+One *outer period* is a single SX Function: read the (possibly noisy or
+dropped) position packet, run the outer law, hold its commands, then step
+the inner loop and the plant ``inner_steps`` times. A whole run is that
+Function iterated with ``mapaccum``; no Python loop touches the state.
+
+Loop state s (28): plant state (16), attitude integrators (3, rad s), outer
+integrator (3: rho = int r dt for backstepping, sigma = int e dt for the PID),
+last received measurement (6: position m, velocity m/s).
+Per-period inputs: reference (9: xi_d, xi_dot_d, xi_ddot_d), measurement
+noise (6), packet dropped (1), motors on (1). Per-period output: the held
+commands (5: phi_d, theta_d, psi_d, mu_d, w_d_dot).
+"""
+
+from functools import lru_cache
+
+from .attitude_equations import (attitude_pid, desired_body_rates, exact_mixer, linear_mixer,
+                                 net_speed_increment, torque_gains)
+from .backend import casadi_ops
+from .backstepping import backstepping_function
+from .errors import ParameterError
+from .gains import attitude_gains
+from .pid import pid_function
+from .plant import STATE_SIZE, plant_step
+from .tracker_params import tracker_parameters
+
+__all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "outer_period_function",
+           "ATTITUDE_INTEGRAL_LIMIT"]
+
+LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6
+REFERENCE_SIZE = 9
+COMMAND_SIZE = 5
+
+#: Attitude integrators are clamped to this magnitude (rad s): anti-windup while on the ground
+#: or saturated.
+ATTITUDE_INTEGRAL_LIMIT = 0.5
+
+
+class LoopConfig:
+    """What the closed loop is made of (hashable, so Functions are built once per config).
+
+    Parameters
+    ----------
+    design : Design
+    controller : {"pid", "backstepping"}
+        Outer law: the PID (26)-(38) with the z channel closed by the same PID,
+        or the exact backstepping law (11), (17)-(20).
+    rate : float
+        Outer controller rate (Hz); the paper's motion capture runs at 100.
+    inner_rate : float
+        Plant and inner-loop rate (Hz), >= 500 and a whole multiple of ``rate``.
+    mixer : {"exact", "linear"}
+        "exact" inverts (39)-(40) for the commanded thrust and torques;
+        "linear" is the paper's (43) (corrected) with (44)-(45).
+    motor_lag : bool
+        Simulate the vehicle's first-order motor lag.
+    """
+
+    def __init__(self, design, controller="pid", rate=100.0, inner_rate=500.0, mixer="exact", motor_lag=True):
+        from .params import _positive
+
+        if controller not in ("pid", "backstepping"):
+            raise ParameterError("controller", controller, "'pid' or 'backstepping'")
+        if mixer not in ("exact", "linear"):
+            raise ParameterError("mixer", mixer, "'exact' or 'linear'")
+        rate = _positive("rate", rate, "Hz")
+        inner_rate = _positive("inner_rate", inner_rate, "Hz")
+        if inner_rate < 500.0:
+            raise ParameterError("inner_rate", inner_rate, "at least 500 Hz")
+        steps = inner_rate / rate
+        if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
+            raise ParameterError("rate", rate, f"a divisor of the inner rate {inner_rate:g} Hz")
+        v = design.vehicle
+        if v.max_rotor_speed <= v.hover_rotor_speed:
+            raise ParameterError("max_rotor_speed", v.max_rotor_speed,
+                                 f"above the hover speed {v.hover_rotor_speed:.6g} rad/s (the vehicle cannot hover)")
+        self.design = design
+        self.controller = controller
+        self.rate = rate
+        self.inner_rate = inner_rate
+        self.inner_steps = int(round(steps))
+        self.mixer = mixer
+        self.motor_lag = bool(motor_lag)
+
+    def _key(self):
+        return (self.design, self.controller, self.rate, self.inner_rate, self.mixer, self.motor_lag)
+
+    def __hash__(self):
+        return hash(self._key())
+
+    def __eq__(self, other):
+        return isinstance(other, LoopConfig) and self._key() == other._key()
+
+    def __repr__(self):
+        return (f"LoopConfig({self.design.name}, {self.controller}, rate={self.rate:g} Hz, "
+                f"inner={self.inner_rate:g} Hz, mixer={self.mixer}, motor_lag={self.motor_lag})")
+
+
+def _inner_step(ca, ops, cfg, x, att_int, cmd, motors_on):
+    """Inner attitude PID (41)-(42) and mixer at the plant rate; returns the rotor commands."""
+    v = cfg.design.vehicle
+    gains = attitude_gains(cfg.design)
+    dt = 1.0 / cfg.inner_rate
+    phi_d, theta_d, psi_d, mu_d, w_d_dot = (cmd[k] for k in range(5))
+    eta = x[6:9]
+    w = x[9:12]
+    # the commands are held between outer updates, so their rates are zero: (42) gives w_d = 0
+    rates_d = desired_body_rates(ops, phi_d, theta_d, ca.SX.zeros(3))
+    increments, error = attitude_pid(ops, [phi_d, theta_d, psi_d], eta, rates_d, w, att_int,
+                                     gains["p"], gains["i"], gains["d"])
+    omega_h = v.hover_rotor_speed
+    if cfg.mixer == "exact":
+        tau = ca.vertcat(*[k * increments[j] for j, k in
+                           enumerate(torque_gains(v.arm_length, v.thrust_factor, v.drag_factor, omega_h))])
+        squares = exact_mixer(ops, mu_d, tau, v.arm_length, v.thrust_factor, v.drag_factor)
+        omega_cmd = ca.sqrt(ca.fmax(squares, 0))
+    else:
+        d_net = net_speed_increment(v.mass, v.thrust_factor, omega_h, w_d_dot)  # (45)
+        omega_cmd = linear_mixer(ops, omega_h, d_net, increments[0], increments[1], increments[2])  # (43)
+    omega_cmd = motors_on * omega_cmd
+    # conditional integration: only while flying; clamped (anti-windup)
+    limit = ATTITUDE_INTEGRAL_LIMIT
+    att_next = ca.fmin(ca.fmax(att_int + motors_on * dt * error, -limit), limit)
+    return omega_cmd, att_next
+
+
+@lru_cache(maxsize=None)
+def outer_period_function(cfg):
+    """CasADi Function ``(s, ref, noise, dropped, motors_on) -> (s_next, command)`` for one outer period.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+
+    Returns
+    -------
+    casadi.Function
+    """
+    import casadi as ca
+
+    ops = casadi_ops()
+    s = ca.SX.sym("s", LOOP_STATE_SIZE)
+    ref = ca.SX.sym("ref", REFERENCE_SIZE)
+    noise = ca.SX.sym("noise", 6)
+    dropped = ca.SX.sym("dropped")
+    motors_on = ca.SX.sym("motors_on")
+    x, att, integ, last = s[0:16], s[16:19], s[19:22], s[22:28]
+    measured = ca.if_else(dropped > 0.5, last, x[0:6] + noise)
+    xi_d, xi_dot_d, xi_ddot_d = ref[0:3], ref[3:6], ref[6:9]
+    period = 1.0 / cfg.rate
+    if cfg.controller == "backstepping":
+        law = backstepping_function()
+        out = law(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d, xi_ddot_d=xi_ddot_d,
+                  rho=integ, psi_d=0, **tracker_parameters(cfg.design, "backstepping"))
+        rate_of_integral = out["rho_dot"]
+    else:
+        law = pid_function("pid")
+        out = law(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d, xi_ddot_d=xi_ddot_d,
+                  sigma=integ, psi=0, **tracker_parameters(cfg.design, "pid"))
+        rate_of_integral = out["sigma_dot"]
+    cmd = ca.vertcat(out["phi_d"], out["theta_d"], 0, out["mu_d"], out["w_d_dot"])
+    # the outer integrator runs only while flying (conditional integration)
+    integ_next = integ + motors_on * period * rate_of_integral
+    step = plant_step(cfg.design.vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag)
+    for _ in range(cfg.inner_steps):
+        omega_cmd, att = _inner_step(ca, ops, cfg, x, att, cmd, motors_on)
+        x = step(x, omega_cmd)
+    s_next = ca.vertcat(x, att, integ_next, measured)
+    return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on], [s_next, cmd],
+                       ["s", "ref", "noise", "dropped", "motors_on"], ["s_next", "command"], {"cse": True})

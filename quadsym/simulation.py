@@ -1,0 +1,257 @@
+"""Run the closed loop: fixed-mode runs with ``mapaccum``, and FSM-driven missions.
+
+:func:`run_loop` iterates the outer-period Function (``quadsym.closed_loop``)
+``K`` times with CasADi's ``mapaccum``, compiled to C when a compiler is
+present, with the numeric buffers passed without copies. :func:`simulate`
+flies a scenario the way the paper did: IDLE on the ground, take-off, hover
+at (0, 0, 0.75), PATH_TRACK from t = 10 s, then hover and land, with the
+flight-mode machine (``quadsym.fsm``) deciding between chunks of 0.1 s.
+"""
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, REFERENCE_SIZE, LoopConfig, outer_period_function
+from .errors import ParameterError
+from .plant import STATE_SIZE, hover_state
+
+__all__ = ["TRACK_START", "run_loop", "initial_loop_state", "SimulationResult", "simulate"]
+
+#: Time at which PATH_TRACK starts in a mission (s): "the flight time is exactly 10 s" (Sec. 8.1).
+TRACK_START = 10.0
+
+_RUNNERS = {}
+
+
+def _runner(cfg, periods, compiled):
+    """The K-period run Function of ``cfg`` (built once per (cfg, K, compiled))."""
+    key = (cfg, periods, compiled)
+    if key not in _RUNNERS:
+        fn = outer_period_function(cfg)
+        if compiled:
+            from .compile import CompileError, compile_function, compiler_available
+
+            if compiler_available():
+                try:
+                    fn = compile_function(fn)
+                except CompileError:
+                    pass  # fall back to CasADi's virtual machine: slower, same numbers
+        run = fn.mapaccum("quadsym_run", periods, 1)
+        if len(_RUNNERS) > 64:
+            _RUNNERS.clear()
+        _RUNNERS[key] = run
+    return _RUNNERS[key]
+
+
+def initial_loop_state(cfg, plant_state, integrator):
+    """Loop state s from a plant state (16), the outer integrator (3); the last measurement is the truth."""
+    s = np.zeros(LOOP_STATE_SIZE)
+    s[:STATE_SIZE] = plant_state
+    s[19:22] = integrator
+    s[22:28] = plant_state[:6]
+    return s
+
+
+def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, compiled=True):
+    """Iterate the closed loop for ``K = len(references)`` outer periods.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+    s0 : (28,) array
+        Loop state at the start (see :func:`initial_loop_state`).
+    references : (K, 9) array
+        xi_d, xi_dot_d, xi_ddot_d at the start of each period (m, m/s, m/s^2).
+    noise : (K, 6) array, optional
+        Measurement noise added to position and velocity (m, m/s). Default 0.
+    dropped : (K,) array of 0/1, optional
+        1 where the period's position packet is lost (the last one is reused).
+    motors_on : (K,) array of 0/1, optional
+        Default 1.
+    compiled : bool
+        Compile to C (cached) when a compiler is available.
+
+    Returns
+    -------
+    states : (K, 28) array
+        Loop state at the end of each period.
+    commands : (K, 5) array
+        Commands held during each period (phi_d, theta_d, psi_d, mu_d, w_d_dot).
+    """
+    references = np.ascontiguousarray(references, dtype=float)
+    k = len(references)
+    if references.shape != (k, REFERENCE_SIZE) or k < 1:
+        raise ParameterError("references", references.shape, f"a (K, {REFERENCE_SIZE}) array with K >= 1")
+    noise = np.zeros((k, 6)) if noise is None else np.ascontiguousarray(noise, dtype=float)
+    dropped = np.zeros(k) if dropped is None else np.ascontiguousarray(dropped, dtype=float)
+    motors_on = np.ones(k) if motors_on is None else np.ascontiguousarray(motors_on, dtype=float)
+    run = _runner(cfg, k, compiled)
+    # CasADi stores matrices column-major: a (K, n) C-ordered array is the (n, K) matrix it expects.
+    args = [np.ascontiguousarray(s0, dtype=float), references, noise, dropped, motors_on]
+    states = np.empty((k, LOOP_STATE_SIZE))
+    commands = np.empty((k, COMMAND_SIZE))
+    buf, trigger = run.buffer()
+    for i, a in enumerate(args):
+        buf.set_arg(i, memoryview(a))
+    buf.set_res(0, memoryview(states))
+    buf.set_res(1, memoryview(commands))
+    trigger()
+    return states, commands
+
+
+@dataclass
+class SimulationResult:
+    """Time series of a simulated flight and where its phases are.
+
+    Attributes
+    ----------
+    t : (n,) array
+        Sample times (s), at the outer rate, from 0.
+    state : (n, 16) array
+        Plant state at each sample (see ``quadsym.plant``).
+    reference : (n, 9) array
+        xi_d, xi_dot_d, xi_ddot_d at each sample.
+    command : (n, 5) array
+        Outer commands held from each sample to the next.
+    mode : list of str
+        Flight mode at each sample.
+    track_window : (float, float)
+        Start and end of PATH_TRACK (s).
+    config : LoopConfig
+    wall_time_s : float
+        Time spent simulating (s).
+    transitions : list
+        The flight-mode machine's history.
+    """
+
+    t: np.ndarray
+    state: np.ndarray
+    reference: np.ndarray
+    command: np.ndarray
+    mode: list
+    track_window: tuple
+    config: object
+    wall_time_s: float
+    transitions: list = field(default_factory=list)
+
+    @property
+    def position(self):
+        return self.state[:, 0:3]
+
+    @property
+    def desired_position(self):
+        return self.reference[:, 0:3]
+
+
+def _reference_rows(setpoints):
+    return np.array([[*sp.position, *sp.velocity, *sp.acceleration] for sp in setpoints], dtype=float)
+
+
+def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
+             drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, compiled=True,
+             chunk=0.1, track_start=TRACK_START):
+    """Fly a scenario as in the paper, from the ground, driven by the flight-mode machine.
+
+    Parameters
+    ----------
+    design : Design
+    scenario : str
+        One of :data:`quadsym.trajectories.SCENARIOS`.
+    controller : {"pid", "backstepping"}
+    rate : float
+        Outer controller rate (Hz).
+    duration : float, optional
+        Simulated time (s). Default: the track start + the path + 5 s.
+    noise_std : float
+        Standard deviation of the position measurement noise (m); the
+        velocity noise is that divided by the outer period times sqrt(2)
+        would be for a finite difference, here ``noise_std * rate / 10`` (m/s).
+    drop_rate : float
+        Probability that a position packet is lost (0 <= p < 1).
+    seed : int
+        Seed of the noise and packet-loss draws.
+    mixer, motor_lag, inner_rate : see :class:`quadsym.closed_loop.LoopConfig`.
+    compiled : bool
+        Run compiled C when a compiler is available.
+    chunk : float
+        Interval at which the flight-mode machine is consulted (s).
+    track_start : float
+        When the Track command is sent (s).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    from .fsm import Command, FlightMode, FlightModeMachine
+    from .params import _positive
+    from .trajectories import scenario_trajectory
+
+    cfg = LoopConfig(design, controller, rate, inner_rate, mixer, motor_lag)
+    trajectory = scenario_trajectory(scenario)
+    path = trajectory.duration if math.isfinite(trajectory.duration) else 10.0
+    if duration is None:
+        duration = track_start + path + 5.0
+    duration = _positive("duration", duration, "s")
+    if not (0.0 <= drop_rate < 1.0) or not math.isfinite(drop_rate):
+        raise ParameterError("drop_rate", drop_rate, "a probability in [0, 1)")
+    if not (noise_std >= 0.0) or not math.isfinite(noise_std):
+        raise ParameterError("noise_std", noise_std, "a finite number >= 0 (m)")
+    periods_per_chunk = max(1, int(round(_positive("chunk", chunk, "s") * rate)))
+    total = int(math.ceil(duration * rate))
+    rng = np.random.default_rng(seed)
+    noise = np.zeros((total, 6))
+    if noise_std > 0:
+        noise[:, 0:3] = rng.normal(scale=noise_std, size=(total, 3))
+        noise[:, 3:6] = rng.normal(scale=noise_std * rate / 10.0, size=(total, 3))
+    dropped = (rng.random(total) < drop_rate).astype(float)
+
+    fsm = FlightModeMachine(trajectory=trajectory if scenario != "hover" else scenario_trajectory("hover"))
+    v = design.vehicle
+    x0 = hover_state(v, (0.0, 0.0, 0.0))
+    x0[12:16] = 0.0
+    lam = np.array([ax.lam for ax in design.axes.values()])
+    s = initial_loop_state(cfg, x0, np.zeros(3))
+    fsm.command(Command.TAKEOFF, 0.0, x0[0:3])
+    period = 1.0 / rate
+    rows_t, rows_x, rows_ref, rows_cmd, rows_mode = [0.0], [x0.copy()], [], [], []
+    track_started = False
+    wall = 0.0
+    k = 0
+    while k < total:
+        t = k * period
+        position = s[0:3]
+        if not track_started and t >= track_start - 1e-9 and fsm.mode == FlightMode.HOVER:
+            fsm.command(Command.TRACK, t, position)
+            track_started = True
+        fsm.update(t, position, True)
+        n = min(periods_per_chunk, total - k)
+        times = t + period * np.arange(n)
+        setpoints = [fsm.setpoint(tt) for tt in times]
+        refs = _reference_rows(setpoints)
+        motors = np.array([1.0 if sp.motors_on else 0.0 for sp in setpoints])
+        if k == 0:
+            # start the integrator where the PID equals the backstepping law (quadsym.pid)
+            e0 = refs[0, 0:3] - s[0:3]
+            s[19:22] = -e0 / lam if controller == "pid" else 0.0
+        start = time.perf_counter()
+        states, commands = run_loop(cfg, s, refs, noise[k:k + n], dropped[k:k + n], motors, compiled)
+        wall += time.perf_counter() - start
+        s = states[-1].copy()
+        rows_t.extend(times + period)
+        rows_x.extend(states[:, :STATE_SIZE])
+        rows_ref.extend(refs)
+        rows_cmd.extend(commands)
+        rows_mode.extend([fsm.mode.name] * n)
+        k += n
+    reference = np.vstack([np.asarray(rows_ref[0]).reshape(1, -1), np.asarray(rows_ref)])
+    command = np.vstack([np.asarray(rows_cmd), np.asarray(rows_cmd[-1]).reshape(1, -1)])
+    modes = [rows_mode[0]] + rows_mode
+    end = track_start + trajectory.duration if math.isfinite(trajectory.duration) else duration
+    return SimulationResult(
+        t=np.asarray(rows_t), state=np.asarray(rows_x), reference=reference, command=command, mode=modes,
+        track_window=(track_start, min(end, duration)), config=cfg, wall_time_s=wall,
+        transitions=list(fsm.history),
+    )
