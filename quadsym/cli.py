@@ -123,6 +123,40 @@ def _cmd_gains(args):
     return 0
 
 
+def _cmd_simulate(args):
+    from .flight_output import write_flight
+    from .scenario_metrics import scenario_metrics
+    from .simulation import simulate
+
+    design = design_from_args(args)
+    rate = _number("--rate", args.rate)
+    duration = None if args.duration is None else _number("--duration", args.duration)
+    noise = _number("--noise", args.noise)
+    drop = _number("--drop-rate", args.drop_rate)
+    result = simulate(design, args.scenario, args.controller, rate=rate, duration=duration, noise_std=noise,
+                      drop_rate=drop, seed=args.seed, mixer=args.mixer, motor_lag=not args.no_motor_lag)
+    metrics = scenario_metrics(result, args.scenario)
+    paths = write_flight(result, args.out, args.scenario, args.controller, args.force) if args.out else {}
+    report = {
+        "scenario": args.scenario,
+        "controller": args.controller,
+        **metrics,
+        "sim_time_s": float(result.t[-1]),
+        "wall_time_s": result.wall_time_s,
+        "paths": paths,
+    }
+    if args.json:
+        print(json.dumps(report))
+    else:
+        print(f"{args.scenario} with {args.controller}, design {design.name}, outer rate {rate:g} Hz")
+        for key, value in report.items():
+            if key not in ("scenario", "controller", "paths"):
+                print(f"  {key:<18} {value if not isinstance(value, float) else f'{value:.6g}'}")
+        for name, path in paths.items():
+            print(f"  wrote {path}")
+    return 0
+
+
 def _build_parser():
     parser = _Parser(prog="quadsym", description="Backstepping-designed PID for quadrotors.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -131,6 +165,24 @@ def _build_parser():
     add_design_options(gains)
     gains.add_argument("--json", action="store_true", help="print one JSON object")
     gains.set_defaults(run=_cmd_gains)
+
+    from .trajectories import SCENARIOS
+
+    sim = sub.add_parser("simulate", help="fly a scenario in closed loop (Sec. 8 in simulation)")
+    sim.add_argument("--scenario", choices=SCENARIOS, default="figure8")
+    sim.add_argument("--controller", choices=("pid", "backstepping"), default="pid")
+    add_design_options(sim)
+    sim.add_argument("--rate", default="100", metavar="HZ", help="outer controller rate (Hz), a divisor of 500")
+    sim.add_argument("--duration", metavar="S", help="simulated time (s); default: whole mission")
+    sim.add_argument("--noise", default="0", metavar="M", help="position noise standard deviation (m)")
+    sim.add_argument("--drop-rate", default="0", metavar="P", help="probability of a lost position packet")
+    sim.add_argument("--seed", type=int, default=0, help="seed of noise and packet loss")
+    sim.add_argument("--mixer", choices=("exact", "linear"), default="exact")
+    sim.add_argument("--no-motor-lag", action="store_true", help="rotors follow their commands instantly")
+    sim.add_argument("--out", metavar="DIR", help="write CSV and PNG figures here")
+    sim.add_argument("--force", action="store_true", help="overwrite existing output files")
+    sim.add_argument("--json", action="store_true", help="print one JSON object")
+    sim.set_defaults(run=_cmd_simulate)
     return parser
 
 

@@ -6,14 +6,25 @@ dropped) position packet, run the outer law, hold its commands, then step
 the inner loop and the plant ``inner_steps`` times. A whole run is that
 Function iterated with ``mapaccum``; no Python loop touches the state.
 
-Loop state s (28): plant state (16), attitude integrators (3, rad s), outer
+Loop state s (31): plant state (16), attitude integrators (3, rad s), outer
 integrator (3: rho = int r dt for backstepping, sigma = int e dt for the PID),
-last received measurement (6: position m, velocity m/s).
+last received measurement (6: position m, velocity m/s), previous reference
+position (3, m).
+
+Reference jumps and the PID. The PID equals the backstepping law only while
+int r = e - e(0) + lambda (sigma - sigma(0)) holds (``quadsym.pid``). A jump
+of the reference (a new goal point) changes e but not int r, so after it the
+two laws differ by K_i times the jump, which is what makes a PID overshoot
+goal-point steps. With ``reference_jumps="compensate"`` (the default) the PID
+removes jump/lambda from sigma, the same re-initialisation as at start-up,
+and stays equal to the backstepping law to O(T^2); ``"ignore"`` is the PID
+as printed, integrating e and nothing else.
 Per-period inputs: reference (9: xi_d, xi_dot_d, xi_ddot_d), measurement
 noise (6), packet dropped (1), motors on (1). Per-period output: the held
 commands (5: phi_d, theta_d, psi_d, mu_d, w_d_dot).
 """
 
+import math
 from functools import lru_cache
 
 from .attitude_equations import (attitude_pid, desired_body_rates, exact_mixer, linear_mixer,
@@ -29,7 +40,7 @@ from .tracker_params import tracker_parameters
 __all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "outer_period_function",
            "ATTITUDE_INTEGRAL_LIMIT"]
 
-LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6
+LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6 + 3
 REFERENCE_SIZE = 9
 COMMAND_SIZE = 5
 
@@ -56,9 +67,17 @@ class LoopConfig:
         "linear" is the paper's (43) (corrected) with (44)-(45).
     motor_lag : bool
         Simulate the vehicle's first-order motor lag.
+    reference_jumps : {"compensate", "ignore"}
+        PID only: how the integrator meets a reference jump (see above).
+    tilt_limit : float or None
+        Largest commanded roll and pitch (rad); default pi/6, the paper's
+        Assumption 3 for the PID (Sec. 6). While a command is clipped the
+        outer integrator of that axis holds (conditional integration, so it
+        does not wind up). None: no limit.
     """
 
-    def __init__(self, design, controller="pid", rate=100.0, inner_rate=500.0, mixer="exact", motor_lag=True):
+    def __init__(self, design, controller="pid", rate=100.0, inner_rate=500.0, mixer="exact", motor_lag=True,
+                 tilt_limit=math.pi / 6, reference_jumps="compensate"):
         from .params import _positive
 
         if controller not in ("pid", "backstepping"):
@@ -83,9 +102,18 @@ class LoopConfig:
         self.inner_steps = int(round(steps))
         self.mixer = mixer
         self.motor_lag = bool(motor_lag)
+        if tilt_limit is not None:
+            tilt_limit = _positive("tilt_limit", tilt_limit, "rad")
+            if tilt_limit >= math.pi / 2:
+                raise ParameterError("tilt_limit", tilt_limit, "below pi/2 rad")
+        self.tilt_limit = tilt_limit
+        if reference_jumps not in ("compensate", "ignore"):
+            raise ParameterError("reference_jumps", reference_jumps, "'compensate' or 'ignore'")
+        self.reference_jumps = reference_jumps
 
     def _key(self):
-        return (self.design, self.controller, self.rate, self.inner_rate, self.mixer, self.motor_lag)
+        return (self.design, self.controller, self.rate, self.inner_rate, self.mixer, self.motor_lag, self.tilt_limit,
+                self.reference_jumps)
 
     def __hash__(self):
         return hash(self._key())
@@ -95,7 +123,8 @@ class LoopConfig:
 
     def __repr__(self):
         return (f"LoopConfig({self.design.name}, {self.controller}, rate={self.rate:g} Hz, "
-                f"inner={self.inner_rate:g} Hz, mixer={self.mixer}, motor_lag={self.motor_lag})")
+                f"inner={self.inner_rate:g} Hz, mixer={self.mixer}, motor_lag={self.motor_lag}, "
+                f"tilt_limit={self.tilt_limit}, reference_jumps={self.reference_jumps})")
 
 
 def _inner_step(ca, ops, cfg, x, att_int, cmd, motors_on):
@@ -146,7 +175,7 @@ def outer_period_function(cfg):
     noise = ca.SX.sym("noise", 6)
     dropped = ca.SX.sym("dropped")
     motors_on = ca.SX.sym("motors_on")
-    x, att, integ, last = s[0:16], s[16:19], s[19:22], s[22:28]
+    x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
     measured = ca.if_else(dropped > 0.5, last, x[0:6] + noise)
     xi_d, xi_dot_d, xi_ddot_d = ref[0:3], ref[3:6], ref[6:9]
     period = 1.0 / cfg.rate
@@ -160,13 +189,25 @@ def outer_period_function(cfg):
         out = law(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d, xi_ddot_d=xi_ddot_d,
                   sigma=integ, psi=0, **tracker_parameters(cfg.design, "pid"))
         rate_of_integral = out["sigma_dot"]
-    cmd = ca.vertcat(out["phi_d"], out["theta_d"], 0, out["mu_d"], out["w_d_dot"])
-    # the outer integrator runs only while flying (conditional integration)
-    integ_next = integ + motors_on * period * rate_of_integral
+    phi_d, theta_d = out["phi_d"], out["theta_d"]
+    hold = ca.SX.ones(3)
+    if cfg.tilt_limit is not None:
+        limit = cfg.tilt_limit
+        # psi_d = 0: theta_d drives x, phi_d drives y; hold an axis' integrator while its command is clipped
+        hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
+        phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
+        theta_d = ca.fmin(ca.fmax(theta_d, -limit), limit)
+    cmd = ca.vertcat(phi_d, theta_d, 0, out["mu_d"], out["w_d_dot"])
+    # the outer integrator runs only while flying and unsaturated (conditional integration)
+    integ_next = integ + motors_on * period * hold * rate_of_integral
+    if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
+        lam = ca.DM([ax.lam for ax in cfg.design.axes.values()])
+        jump = xi_d - previous_ref - period * xi_dot_d  # zero to O(T^2) on a smooth path
+        integ_next = integ_next - jump / lam
     step = plant_step(cfg.design.vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag)
     for _ in range(cfg.inner_steps):
         omega_cmd, att = _inner_step(ca, ops, cfg, x, att, cmd, motors_on)
         x = step(x, omega_cmd)
-    s_next = ca.vertcat(x, att, integ_next, measured)
+    s_next = ca.vertcat(x, att, integ_next, measured, xi_d)
     return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on], [s_next, cmd],
                        ["s", "ref", "noise", "dropped", "motors_on"], ["s_next", "command"], {"cse": True})

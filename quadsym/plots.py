@@ -1,6 +1,6 @@
 """Figures. Computing lives elsewhere; these functions only draw (matplotlib, imported here)."""
 
-__all__ = ["pole_map_plot", "outer_loop_response_plot"]
+__all__ = ["pole_map_plot", "outer_loop_response_plot", "flight_plots"]
 
 
 def pole_map_plot(gains, path):
@@ -87,3 +87,57 @@ def outer_loop_response_plot(gains, responses, path):
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def flight_plots(result, title, path_3d, path_xyz):
+    """Figures like the paper's Figs. 8-13: the flown path over the desired one in 3-D, and x, y, z against time.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    title : str
+    path_3d, path_xyz : str or os.PathLike
+        PNG files to write.
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from .metrics import window_mask
+
+    t, pos, ref = result.t, result.position, result.desired_position
+    track = window_mask(t, result.track_window)
+    fig = plt.figure(figsize=(6.4, 5.2), layout="constrained")
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(*ref[track].T, "k--", lw=1.2, label="desired (PATH_TRACK)")
+    ax.plot(*pos.T, color="tab:blue", lw=1.0, alpha=0.5, label="flown, whole flight")
+    ax.plot(*pos[track].T, color="tab:red", lw=1.5, label="flown, PATH_TRACK")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    fig.savefig(Path(path_3d), dpi=110)
+    plt.close(fig)
+
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True, layout="constrained")
+    for k, (axis, name) in enumerate(zip(axes, "xyz")):
+        axis.plot(t, ref[:, k], "k--", lw=1.0, label="desired")
+        axis.plot(t, pos[:, k], color="tab:red", lw=1.2, label="flown")
+        axis.axvspan(*result.track_window, color="0.9", zorder=0)
+        axis.set_ylabel(f"{name} (m)")
+        axis.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[0].set_title(title + " (grey: PATH_TRACK)")
+    axes[-1].set_xlabel("t (s)")
+    fig.savefig(Path(path_xyz), dpi=110)
+    plt.close(fig)
+    return [Path(path_3d), Path(path_xyz)]

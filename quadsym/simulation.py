@@ -47,11 +47,17 @@ def _runner(cfg, periods, compiled):
 
 
 def initial_loop_state(cfg, plant_state, integrator):
-    """Loop state s from a plant state (16), the outer integrator (3); the last measurement is the truth."""
+    """Loop state s from a plant state (16) and the outer integrator (3).
+
+    The last measurement is the truth and the previous reference is the
+    vehicle's position (the first reference sample is then not a jump only
+    if it starts there: set ``s[28:31]`` to the first reference otherwise).
+    """
     s = np.zeros(LOOP_STATE_SIZE)
     s[:STATE_SIZE] = plant_state
     s[19:22] = integrator
     s[22:28] = plant_state[:6]
+    s[28:31] = plant_state[:3]
     return s
 
 
@@ -61,7 +67,7 @@ def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, comp
     Parameters
     ----------
     cfg : LoopConfig
-    s0 : (28,) array
+    s0 : (31,) array
         Loop state at the start (see :func:`initial_loop_state`).
     references : (K, 9) array
         xi_d, xi_dot_d, xi_ddot_d at the start of each period (m, m/s, m/s^2).
@@ -76,7 +82,7 @@ def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, comp
 
     Returns
     -------
-    states : (K, 28) array
+    states : (K, 31) array
         Loop state at the end of each period.
     commands : (K, 5) array
         Commands held during each period (phi_d, theta_d, psi_d, mu_d, w_d_dot).
@@ -152,7 +158,7 @@ def _reference_rows(setpoints):
 
 def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
              drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, compiled=True,
-             chunk=0.1, track_start=TRACK_START):
+             chunk=0.1, track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate"):
     """Fly a scenario as in the paper, from the ground, driven by the flight-mode machine.
 
     Parameters
@@ -164,7 +170,8 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     rate : float
         Outer controller rate (Hz).
     duration : float, optional
-        Simulated time (s). Default: the track start + the path + 5 s.
+        Simulated time (s). Default: the track start + the path + 7 s (the
+        vehicle hovers 3 s after the path, then lands).
     noise_std : float
         Standard deviation of the position measurement noise (m); the
         velocity noise is that divided by the outer period times sqrt(2)
@@ -173,7 +180,7 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         Probability that a position packet is lost (0 <= p < 1).
     seed : int
         Seed of the noise and packet-loss draws.
-    mixer, motor_lag, inner_rate : see :class:`quadsym.closed_loop.LoopConfig`.
+    mixer, motor_lag, inner_rate, tilt_limit, reference_jumps : see :class:`quadsym.closed_loop.LoopConfig`.
     compiled : bool
         Run compiled C when a compiler is available.
     chunk : float
@@ -189,11 +196,12 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     from .params import _positive
     from .trajectories import scenario_trajectory
 
-    cfg = LoopConfig(design, controller, rate, inner_rate, mixer, motor_lag)
+    cfg = LoopConfig(design, controller, rate, inner_rate, mixer, motor_lag, tilt_limit, reference_jumps)
     trajectory = scenario_trajectory(scenario)
     path = trajectory.duration if math.isfinite(trajectory.duration) else 10.0
+    land_at = track_start + path + 3.0  # hover 3 s after the path, then land (Fig. 7)
     if duration is None:
-        duration = track_start + path + 5.0
+        duration = land_at + 4.0
     duration = _positive("duration", duration, "s")
     if not (0.0 <= drop_rate < 1.0) or not math.isfinite(drop_rate):
         raise ParameterError("drop_rate", drop_rate, "a probability in [0, 1)")
@@ -226,6 +234,8 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         if not track_started and t >= track_start - 1e-9 and fsm.mode == FlightMode.HOVER:
             fsm.command(Command.TRACK, t, position)
             track_started = True
+        if t >= land_at - 1e-9 and fsm.mode in (FlightMode.HOVER, FlightMode.PATH_TRACK):
+            fsm.command(Command.SAFE_LAND, t, position)
         fsm.update(t, position, True)
         n = min(periods_per_chunk, total - k)
         times = t + period * np.arange(n)
@@ -236,6 +246,7 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
             # start the integrator where the PID equals the backstepping law (quadsym.pid)
             e0 = refs[0, 0:3] - s[0:3]
             s[19:22] = -e0 / lam if controller == "pid" else 0.0
+            s[28:31] = refs[0, 0:3]
         start = time.perf_counter()
         states, commands = run_loop(cfg, s, refs, noise[k:k + n], dropped[k:k + n], motors, compiled)
         wall += time.perf_counter() - start
@@ -249,7 +260,7 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     reference = np.vstack([np.asarray(rows_ref[0]).reshape(1, -1), np.asarray(rows_ref)])
     command = np.vstack([np.asarray(rows_cmd), np.asarray(rows_cmd[-1]).reshape(1, -1)])
     modes = [rows_mode[0]] + rows_mode
-    end = track_start + trajectory.duration if math.isfinite(trajectory.duration) else duration
+    end = track_start + path
     return SimulationResult(
         t=np.asarray(rows_t), state=np.asarray(rows_x), reference=reference, command=command, mode=modes,
         track_window=(track_start, min(end, duration)), config=cfg, wall_time_s=wall,
