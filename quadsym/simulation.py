@@ -253,11 +253,14 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         s = states[-1].copy()
         rows_t.extend(times + period)
         rows_x.extend(states[:, :STATE_SIZE])
-        rows_ref.extend(refs)
+        # log the reference at the time of the state logged with it (the end of each period)
+        rows_ref.extend(_reference_rows([fsm.setpoint(tt + period) for tt in times]))
         rows_cmd.extend(commands)
         rows_mode.extend([fsm.mode.name] * n)
         k += n
-    reference = np.vstack([np.asarray(rows_ref[0]).reshape(1, -1), np.asarray(rows_ref)])
+    first = _reference_rows([FlightModeMachine().setpoint(0.0)])
+    first[0, 0:3] = x0[0:3]
+    reference = np.vstack([first, np.asarray(rows_ref)])
     command = np.vstack([np.asarray(rows_cmd), np.asarray(rows_cmd[-1]).reshape(1, -1)])
     modes = [rows_mode[0]] + rows_mode
     end = track_start + path
