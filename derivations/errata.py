@@ -169,6 +169,75 @@ ERRATA = (
         where="derivations/lyapunov.py",
     ),
     Erratum(
+        equations="(43)",
+        printed="Omega_2d = Omega_h + dO_net + dO_phi - dO_psi, Omega_4d = Omega_h + dO_net - dO_phi - dO_psi",
+        corrected="Omega_2d = Omega_h + dO_net - dO_phi - dO_psi, Omega_4d = Omega_h + dO_net + dO_phi - dO_psi",
+        why=(
+            "By (39) tau_phi = l t (Omega_4^2 - Omega_2^2): the printed column gives tau_phi = -4 l t Omega_h dO_phi "
+            "to first order, a roll torque opposite to the roll command, and an unstable roll loop. The theta and "
+            "psi columns agree with (39)."
+        ),
+        tests=(
+            "tests/test_mixer.py::test_printed_mixer_gives_wrong_roll_sign",
+            "tests/test_mixer.py::test_linear_mixer_first_order",
+            "tests/test_mixer.py::test_exact_mixer_reproduces_thrust_and_torques",
+        ),
+        where="quadsym/attitude_equations.py: linear_mixer, exact_mixer",
+    ),
+    Erratum(
+        equations="(44)",
+        printed="Omega_h = m g / (4 t)",
+        corrected="Omega_h = sqrt(m g / (4 t))",
+        why="Four rotors of thrust t Omega^2 carry m g; the printed form has units of 1/s^2, not rad/s.",
+        tests=("tests/test_mixer.py::test_printed_hover_speed_has_wrong_units",
+               "tests/test_closed_loop.py::test_hover_is_held_with_rotors_at_hover_speed"),
+        where="quadsym/attitude_equations.py: hover_rotor_speed",
+    ),
+    Erratum(
+        equations="Sec. 5, text after (39)",
+        printed="'while first and fourth rotor turn anti-clockwise, the other two turn clockwise'",
+        corrected=(
+            "the yaw torque d (Omega_1^2 + Omega_3^2 - Omega_2^2 - Omega_4^2) of (39) needs rotors 1 and 3 to spin "
+            "one way and 2 and 4 the other (1, 3 clockwise seen from above in the + layout (39) implies)"
+        ),
+        why="The reaction torques -spin_i d Omega_i^2 of the printed spins do not sum to (39)'s tau_psi.",
+        tests=("tests/test_rotor_layout.py::test_torques_39_are_r_cross_f_of_the_documented_layout",
+               "tests/test_rotor_layout.py::test_printed_spin_directions_contradict_39"),
+        where="quadsym/attitude_equations.py (module docstring)",
+    ),
+    Erratum(
+        equations="(53)",
+        printed="[[1, t, t^2, t^3], [(0,) 1, 2t, 3t^2], [(0, 0,) 2, 6t], [(0, 0, 0,) 6]] [a b c d]^T = [xi_ti, xi_ti+1, xi_dot_ti, xi_dot_ti+1]^T",
+        corrected=(
+            "[[1, 0, 0, 0], [1, T, T^2, T^3], [0, 1, 0, 0], [0, 1, 2T, 3T^2]] [a b c d]^T = "
+            "[xi_i, xi_i+1, xi_dot_i, xi_dot_i+1]^T for the segment xi(tau) = a + b tau + c tau^2 + d tau^3, tau in [0, T]"
+        ),
+        why=(
+            "The printed rows are position, velocity, acceleration and jerk at one instant; the conditions (52) "
+            "are position and velocity at both ends. Solving the printed system does not meet (52)."
+        ),
+        tests=("tests/test_trajectories.py::test_cubic_segments_meet_end_conditions",
+               "tests/test_trajectories.py::test_printed_segment_matrix_is_not_the_system"),
+        where="quadsym/trajectories.py: hermite_coefficients; derivations/trajectory.py",
+    ),
+    Erratum(
+        equations="Sec. 8.2 (claim)",
+        printed="'the backstepping derived PID position control loop eliminates positional overshoot' (Fig. 12)",
+        corrected=(
+            "true of the PID that equals the backstepping law, whose integrator is re-initialised by -jump/lambda "
+            "at every reference jump (as at start-up); the PID as printed, integrating e alone, overshoots a step "
+            "by about 30 % because of its zeros (simulated: 0.92 m on the 2.8 m step of Fig. 12)"
+        ),
+        why=(
+            "int r is continuous across a reference jump while e + lambda int e jumps with it, so after a jump the "
+            "printed PID differs from backstepping by K_i times the jump."
+        ),
+        tests=("tests/test_scenarios.py::test_printed_pid_overshoots_goal_points_and_compensated_does_not",
+               "tests/test_closed_loop.py::test_pid_reference_jump_compensation_matches_backstepping",
+               "tests/test_response.py::test_reference_step_overshoot_matches_scipy"),
+        where="quadsym/closed_loop.py (reference_jumps)",
+    ),
+    Erratum(
         equations="(17), (18)",
         printed="theta_d = tan^-1((f_x cos psi + f_y sin psi)/f_z), phi_d = tan^-1(cos theta_d (...)/f_z)",
         corrected=(

@@ -14,7 +14,7 @@ from pathlib import Path
 
 __all__ = ["CompileError", "cache_directory", "compile_function", "compiler_available"]
 
-_FLAGS = ("-O2", "-fPIC", "-shared", "-std=c99")
+_FLAGS = ("-O3", "-fPIC", "-shared", "-std=c99")
 
 
 class CompileError(RuntimeError):

@@ -64,6 +64,7 @@ def write_report(gains, out):
         "",
         "![responses](response.png)",
         "",
+        *_experiments_section(out),
         "## Errata",
         "",
         "Where the implementation departs from the printed paper: [ERRATA.md](../ERRATA.md).",
@@ -72,6 +73,24 @@ def write_report(gains, out):
     path = out / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _experiments_section(out):
+    """The Section-8 comparison, if ``python -m quadsym.experiments`` wrote it under out/paper."""
+    md = out / "paper" / "experiments.md"
+    if not md.exists():
+        return []
+    body = md.read_text().splitlines()[1:]  # drop its title
+    lines = ["## Section 8 in simulation", ""] + [line.replace("## ", "### ") for line in body]
+    lines += ["", "Figures (like Figs. 8-13):", ""]
+    for png in sorted((out / "paper").glob("*_path3d.png")):
+        stem = png.name[: -len("_path3d.png")]
+        lines.append(f"- {stem}: [3-D path](paper/{png.name}), [x, y, z](paper/{stem}_xyz.png), "
+                     f"[CSV](paper/{stem}.csv)")
+    figure8 = out / "paper" / "figure8_pid_path3d.png"
+    if figure8.exists():
+        lines += ["", "![figure-8, PID](paper/figure8_pid_path3d.png)", "![square, PID](paper/square_pid_path3d.png)"]
+    return lines + [""]
 
 
 def main(argv=None):

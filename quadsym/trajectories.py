@@ -35,11 +35,24 @@ def _times(t):
     return np.atleast_1d(np.asarray(t, dtype=float))
 
 
+def _positive(name, value, unit):
+    from .params import _positive as check
+
+    return check(name, value, unit)
+
+
+def _point(name, value):
+    point = np.asarray(value, dtype=float)
+    if point.shape != (3,) or not np.all(np.isfinite(point)):
+        raise ParameterError(name, value, "three finite coordinates (m)")
+    return point
+
+
 class Hover:
     """Hold ``point`` (m) for ever."""
 
     def __init__(self, point=(0.0, 0.0, PAPER_ALTITUDE)):
-        self.point = np.asarray(point, dtype=float)
+        self.point = _point("point", point)
         self.duration = math.inf
 
     def evaluate(self, t):
@@ -55,8 +68,9 @@ class Circle:
     """
 
     def __init__(self, radius=1.0, period=PAPER_PERIOD, start=(0.0, 0.0, PAPER_ALTITUDE), laps=1.0):
-        self.radius, self.period, self.start = float(radius), float(period), np.asarray(start, dtype=float)
-        self.duration = laps * self.period
+        self.radius, self.period = _positive("radius", radius, "m"), _positive("period", period, "s")
+        self.start = _point("start", start)
+        self.duration = _positive("laps", laps, "") * self.period
 
     def evaluate(self, t):
         t = _times(t)
@@ -72,8 +86,9 @@ class FigureEight:
     """A horizontal figure-8 (lemniscate of Gerono): x = A sin(w t), y = (A/2) sin(2 w t), w = 2 pi/period."""
 
     def __init__(self, amplitude=1.0, period=PAPER_PERIOD, start=(0.0, 0.0, PAPER_ALTITUDE), laps=1.0):
-        self.amplitude, self.period, self.start = float(amplitude), float(period), np.asarray(start, dtype=float)
-        self.duration = laps * self.period
+        self.amplitude, self.period = _positive("amplitude", amplitude, "m"), _positive("period", period, "s")
+        self.start = _point("start", start)
+        self.duration = _positive("laps", laps, "") * self.period
 
     def evaluate(self, t):
         t = _times(t)
@@ -97,14 +112,16 @@ class GoalPoints:
 
     def __init__(self, points, hold):
         self.points = np.asarray(points, dtype=float)
-        if self.points.ndim != 2 or self.points.shape[1] != 3 or len(self.points) < 1:
-            raise ParameterError("points", points, "a list of 3-D points")
-        self.hold = float(hold)
+        if self.points.ndim != 2 or self.points.shape[1] != 3 or len(self.points) < 1 or not np.all(
+                np.isfinite(self.points)):
+            raise ParameterError("points", points, "a list of finite 3-D points")
+        self.hold = _positive("hold", hold, "s")
         self.duration = self.hold * len(self.points)
 
     def index(self, t):
         """Index of the goal point active at time t."""
-        return np.clip((_times(t) // self.hold).astype(int), 0, len(self.points) - 1)
+        # a sample taken at k * hold in floating point belongs to goal k, even if it rounds just below
+        return np.clip(np.floor(_times(t) / self.hold + 1e-9).astype(int), 0, len(self.points) - 1)
 
     def evaluate(self, t):
         t = _times(t)
@@ -135,7 +152,7 @@ class CubicSegments:
     Parameters
     ----------
     points : (n, 3) array of way-points (m)
-    times : (n,) increasing times (s), starting at 0
+    times : (n,) increasing times (s); ``evaluate`` takes the same clock
     velocities : (n, 3) array (m/s), optional
         Velocities at the way-points. Default: zero at the ends, and at inner
         points the central difference (Catmull-Rom), which keeps the path smooth.
@@ -147,6 +164,8 @@ class CubicSegments:
         n = len(self.points)
         if self.points.shape != (n, 3) or self.times.shape != (n,) or n < 2:
             raise ParameterError("points/times", (points, times), "n >= 2 way-points with n times")
+        if not (np.all(np.isfinite(self.points)) and np.all(np.isfinite(self.times))):
+            raise ParameterError("points/times", (points, times), "finite numbers")
         if not np.all(np.diff(self.times) > 0):
             raise ParameterError("times", times, "strictly increasing")
         if velocities is None:
@@ -155,6 +174,8 @@ class CubicSegments:
                 v[1:-1] = (self.points[2:] - self.points[:-2]) / (self.times[2:] - self.times[:-2])[:, None]
             velocities = v
         self.velocities = np.asarray(velocities, dtype=float)
+        if self.velocities.shape != (n, 3) or not np.all(np.isfinite(self.velocities)):
+            raise ParameterError("velocities", velocities, f"a finite ({n}, 3) array (m/s)")
         self.coefficients = [
             hermite_coefficients(self.points[k], self.points[k + 1], self.velocities[k], self.velocities[k + 1],
                                  self.times[k + 1] - self.times[k])
@@ -174,8 +195,14 @@ class CubicSegments:
 
 
 def square_goal_points(side=1.0, spacing=0.5, altitude=PAPER_ALTITUDE):
-    """Goal points ``spacing`` apart around a square of ``side`` (m) with a corner at the origin (Fig. 13)."""
+    """Goal points ``spacing`` apart around a square of ``side`` (m) with a corner at the origin (Fig. 13).
+
+    ``spacing`` must divide ``side`` into a whole number of steps.
+    """
+    side, spacing = _positive("side", side, "m"), _positive("spacing", spacing, "m")
     n = int(round(side / spacing))
+    if n < 1 or abs(n * spacing - side) > 1e-9 * side:
+        raise ParameterError("spacing", spacing, f"a divisor of the side {side:g} m")
     corners = [(0, 0), (side, 0), (side, side), (0, side), (0, 0)]
     points = []
     for (x0, y0), (x1, y1) in zip(corners[:-1], corners[1:]):

@@ -1,0 +1,36 @@
+"""An independent NumPy implementation of the closed loop (benchmarks/numpy_loop.py) flies the same path."""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quadsym import preset
+from quadsym.closed_loop import LoopConfig
+from quadsym.plant import hover_state
+from quadsym.simulation import initial_loop_state, run_loop
+from quadsym.trajectories import FigureEight, GoalPoints
+
+_SPEC = importlib.util.spec_from_file_location(
+    "numpy_loop", Path(__file__).resolve().parents[1] / "benchmarks" / "numpy_loop.py")
+numpy_loop = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(numpy_loop)
+
+
+@pytest.mark.parametrize("name", ["ardrone2", "crazyflie"])
+@pytest.mark.parametrize("path", ["figure8", "steps"])
+def test_numpy_loop_matches_quadsym(name, path):
+    design = preset(name)
+    cfg = LoopConfig(design, "pid")
+    t = np.arange(250) / cfg.rate
+    trajectory = FigureEight() if path == "figure8" else GoalPoints([(0, 0, 0.75), (0.8, -0.6, 1.0), (0, 0, 0.75)], 0.8)
+    refs = np.hstack(trajectory.evaluate(t))
+    x0 = hover_state(design.vehicle, (0.0, 0.0, 0.75))
+    ours, _ = run_loop(cfg, initial_loop_state(cfg, x0, np.zeros(3)), refs)
+    theirs = numpy_loop.NumpyLoop(design).run(x0, np.zeros(3), refs)
+    np.testing.assert_allclose(ours[:, 0:16], theirs, rtol=1e-9, atol=1e-9)
+    if path == "steps":
+        assert np.abs(ours[:, 6:8]).max() > 0.05  # the steps tilt the vehicle: the comparison is not trivial
+        assert np.abs(ours[:, 6:8]).max() <= math.pi / 6 + 0.3
