@@ -37,8 +37,8 @@ from .pid import pid_function
 from .plant import STATE_SIZE, plant_step
 from .tracker_params import tracker_parameters
 
-__all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "outer_period_function",
-           "ATTITUDE_INTEGRAL_LIMIT"]
+__all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
+           "outer_period_function", "ATTITUDE_INTEGRAL_LIMIT"]
 
 LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6 + 3
 REFERENCE_SIZE = 9
@@ -127,11 +127,29 @@ class LoopConfig:
                 f"tilt_limit={self.tilt_limit}, reference_jumps={self.reference_jumps})")
 
 
-def _inner_step(ca, ops, cfg, x, att_int, cmd, motors_on):
-    """Inner attitude PID (41)-(42) and mixer at the plant rate; returns the rotor commands."""
+def inner_law(cfg, x, att_int, cmd):
+    """Inner attitude PID (41)-(42) and the mixer: rotor-speed commands and the integrators' derivative.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+    x : casadi.SX (16)
+        Plant state.
+    att_int : casadi.SX (3)
+        Attitude integrators (rad s).
+    cmd : casadi.SX (5)
+        phi_d, theta_d, psi_d (rad), mu_d (N), w_d_dot (m/s^2).
+
+    Returns
+    -------
+    (omega_cmd, att_rate)
+        Rotor-speed commands (rad/s, before saturation) and d/dt of the integrators (rad).
+    """
+    import casadi as ca
+
+    ops = casadi_ops()
     v = cfg.design.vehicle
     gains = attitude_gains(cfg.design)
-    dt = 1.0 / cfg.inner_rate
     phi_d, theta_d, psi_d, mu_d, w_d_dot = (cmd[k] for k in range(5))
     eta = x[6:9]
     w = x[9:12]
@@ -148,11 +166,49 @@ def _inner_step(ca, ops, cfg, x, att_int, cmd, motors_on):
     else:
         d_net = net_speed_increment(v.mass, v.thrust_factor, omega_h, w_d_dot)  # (45)
         omega_cmd = linear_mixer(ops, omega_h, d_net, increments[0], increments[1], increments[2])  # (43)
-    omega_cmd = motors_on * omega_cmd
-    # conditional integration: only while flying; clamped (anti-windup)
-    limit = ATTITUDE_INTEGRAL_LIMIT
-    att_next = ca.fmin(ca.fmax(att_int + motors_on * dt * error, -limit), limit)
-    return omega_cmd, att_next
+    return omega_cmd, error
+
+
+def outer_law(cfg, measured, ref, integ):
+    """The outer position law with the tilt limit: commands, the integrator's rate and the hold mask.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+    measured : casadi.SX (6)
+        Position (m) and velocity (m/s) the law sees.
+    ref : casadi.SX (9)
+        xi_d, xi_dot_d, xi_ddot_d.
+    integ : casadi.SX (3)
+        rho (backstepping) or sigma (PID).
+
+    Returns
+    -------
+    (cmd, integ_rate, hold)
+        The 5 commands, d/dt of the integrator, and 1/0 per axis: 0 while its tilt command is clipped.
+    """
+    import casadi as ca
+
+    xi_d, xi_dot_d, xi_ddot_d = ref[0:3], ref[3:6], ref[6:9]
+    if cfg.controller == "backstepping":
+        out = backstepping_function()(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
+                                      xi_ddot_d=xi_ddot_d, rho=integ, psi_d=0,
+                                      **tracker_parameters(cfg.design, "backstepping"))
+        rate_of_integral = out["rho_dot"]
+    else:
+        out = pid_function("pid")(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
+                                  xi_ddot_d=xi_ddot_d, sigma=integ, psi=0, **tracker_parameters(cfg.design, "pid"))
+        rate_of_integral = out["sigma_dot"]
+    phi_d, theta_d = out["phi_d"], out["theta_d"]
+    hold = ca.SX.ones(3)
+    if cfg.tilt_limit is not None:
+        limit = cfg.tilt_limit
+        # psi_d = 0: theta_d drives x, phi_d drives y; hold an axis' integrator while its command is clipped
+        hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
+        phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
+        theta_d = ca.fmin(ca.fmax(theta_d, -limit), limit)
+    cmd = ca.vertcat(phi_d, theta_d, 0, out["mu_d"], out["w_d_dot"])
+    return cmd, rate_of_integral, hold
 
 
 @lru_cache(maxsize=None)
@@ -169,7 +225,6 @@ def outer_period_function(cfg):
     """
     import casadi as ca
 
-    ops = casadi_ops()
     s = ca.SX.sym("s", LOOP_STATE_SIZE)
     ref = ca.SX.sym("ref", REFERENCE_SIZE)
     noise = ca.SX.sym("noise", 6)
@@ -177,37 +232,22 @@ def outer_period_function(cfg):
     motors_on = ca.SX.sym("motors_on")
     x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
     measured = ca.if_else(dropped > 0.5, last, x[0:6] + noise)
-    xi_d, xi_dot_d, xi_ddot_d = ref[0:3], ref[3:6], ref[6:9]
     period = 1.0 / cfg.rate
-    if cfg.controller == "backstepping":
-        law = backstepping_function()
-        out = law(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d, xi_ddot_d=xi_ddot_d,
-                  rho=integ, psi_d=0, **tracker_parameters(cfg.design, "backstepping"))
-        rate_of_integral = out["rho_dot"]
-    else:
-        law = pid_function("pid")
-        out = law(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d, xi_ddot_d=xi_ddot_d,
-                  sigma=integ, psi=0, **tracker_parameters(cfg.design, "pid"))
-        rate_of_integral = out["sigma_dot"]
-    phi_d, theta_d = out["phi_d"], out["theta_d"]
-    hold = ca.SX.ones(3)
-    if cfg.tilt_limit is not None:
-        limit = cfg.tilt_limit
-        # psi_d = 0: theta_d drives x, phi_d drives y; hold an axis' integrator while its command is clipped
-        hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
-        phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
-        theta_d = ca.fmin(ca.fmax(theta_d, -limit), limit)
-    cmd = ca.vertcat(phi_d, theta_d, 0, out["mu_d"], out["w_d_dot"])
+    cmd, rate_of_integral, hold = outer_law(cfg, measured, ref, integ)
     # the outer integrator runs only while flying and unsaturated (conditional integration)
     integ_next = integ + motors_on * period * hold * rate_of_integral
     if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
         lam = ca.DM([ax.lam for ax in cfg.design.axes.values()])
-        jump = xi_d - previous_ref - period * xi_dot_d  # zero to O(T^2) on a smooth path
+        jump = ref[0:3] - previous_ref - period * ref[3:6]  # zero to O(T^2) on a smooth path
         integ_next = integ_next - jump / lam
     step = plant_step(cfg.design.vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag)
+    dt = 1.0 / cfg.inner_rate
+    limit = ATTITUDE_INTEGRAL_LIMIT
     for _ in range(cfg.inner_steps):
-        omega_cmd, att = _inner_step(ca, ops, cfg, x, att, cmd, motors_on)
-        x = step(x, omega_cmd)
-    s_next = ca.vertcat(x, att, integ_next, measured, xi_d)
+        omega_cmd, att_rate = inner_law(cfg, x, att, cmd)
+        x = step(x, motors_on * omega_cmd)
+        # conditional integration: only while flying; clamped (anti-windup)
+        att = ca.fmin(ca.fmax(att + motors_on * dt * att_rate, -limit), limit)
+    s_next = ca.vertcat(x, att, integ_next, measured, ref[0:3])
     return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on], [s_next, cmd],
                        ["s", "ref", "noise", "dropped", "motors_on"], ["s_next", "command"], {"cse": True})
