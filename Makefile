@@ -1,6 +1,6 @@
 # Two commands do all the set-up on a fresh machine:
-#   make demo   - install into .venv, regenerate and verify the default design's gains, fly the
-#                 paper's scenarios in simulation, write out/report.md
+#   make demo   - install into .venv, regenerate and verify the default design's gains, certify it,
+#                 fly the paper's scenarios in simulation, write out/report.md
 #   make test   - install into .venv and run the whole test suite
 PYTHON ?= python3
 VENV   := .venv
@@ -22,6 +22,7 @@ demo: $(STAMP)
 	$(BIN)/quadsym gains --json > $(OUT)/gains.json
 	$(BIN)/python -m quadsym.verify.roots --out $(OUT)
 	$(BIN)/python -m quadsym.derivations.errata --check
+	$(BIN)/quadsym verify --out $(OUT)/certificate --force
 	$(BIN)/python -m quadsym.experiments --out $(OUT)/paper --force > /dev/null
 	$(BIN)/python -m quadsym.report --out $(OUT)
 	@echo "report: $(OUT)/report.md"
@@ -33,6 +34,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_gains_startup.py
 	$(BIN)/python benchmarks/bench_simulation.py
+	$(BIN)/python benchmarks/bench_lyapunov.py
 
 errata: $(STAMP)
 	$(BIN)/python -m quadsym.derivations.errata

@@ -9,6 +9,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 
 from .errors import QuadsymError
 
@@ -157,6 +158,39 @@ def _cmd_simulate(args):
     return 0
 
 
+def _cmd_verify(args):
+    from .verify.certificate import certify, write_certificate
+
+    design = design_from_args(args)
+    rate = _number("--rate", args.rate)
+    lag = _number("--attitude-lag", args.attitude_lag)
+    if lag < 0:
+        raise UsageError(f"--attitude-lag must be >= 0 (s), got {args.attitude_lag!r}")
+    if args.out:
+        from .flight_output import OutputExistsError
+        from .verify.certificate import CERTIFICATE_FILES
+
+        existing = [name for name in CERTIFICATE_FILES if (Path(args.out) / name).exists()]
+        if existing and not args.force:
+            raise OutputExistsError(f"--out: {Path(args.out) / existing[0]} exists (use --force to overwrite)")
+    cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights)
+    paths = write_certificate(cert, args.out, force=args.force) if args.out else {}
+    report = cert.to_dict()
+    if args.json:
+        print(json.dumps({"passed": report["passed"], "claims": report["claims"], "margins": report["margins"],
+                          "paths": paths}))
+    else:
+        for c in cert.claims:
+            print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.value:.4g} ({c.relation} {c.bound:.4g})")
+        m = cert.margins
+        print(f"margins: attitude lag {m['attitude_lag_s']:.3f} s, controller rate >= {m['min_rate_hz']:.1f} Hz, "
+              f"mass error {m['mass_error_pct']:.1f} %")
+        for path in paths.values():
+            print(f"wrote {path}")
+        print("certificate:", "PASS" if cert.passed else "FAIL")
+    return 0 if cert.passed else 1
+
+
 def _build_parser():
     parser = _Parser(prog="quadsym", description="Backstepping-designed PID for quadrotors.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -183,6 +217,17 @@ def _build_parser():
     sim.add_argument("--force", action="store_true", help="overwrite existing output files")
     sim.add_argument("--json", action="store_true", help="print one JSON object")
     sim.set_defaults(run=_cmd_simulate)
+
+    ver = sub.add_parser("verify", help="verify a design and write its certificate (exit 1 if a claim fails)")
+    add_design_options(ver)
+    ver.add_argument("--attitude-lag", default="0", metavar="TAU",
+                     help="inner loop as a first-order lag of TAU s on each angle (default 0: ideal)")
+    ver.add_argument("--rate", default="100", metavar="HZ", help="controller rate (Hz), a divisor of 500")
+    ver.add_argument("--out", metavar="DIR", help="write certificate.md, certificate.json and figures here")
+    ver.add_argument("--force", action="store_true", help="overwrite an existing certificate")
+    ver.add_argument("--no-flights", action="store_true", help="skip the simulated flights (faster)")
+    ver.add_argument("--json", action="store_true", help="print one JSON object")
+    ver.set_defaults(run=_cmd_verify)
     return parser
 
 

@@ -64,6 +64,7 @@ def write_report(gains, out):
         "",
         "![responses](response.png)",
         "",
+        *_certificate_section(out),
         *_experiments_section(out),
         "## Errata",
         "",
@@ -73,6 +74,31 @@ def write_report(gains, out):
     path = out / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _certificate_section(out):
+    """Summary of the certificate ``quadsym verify --out out/certificate`` wrote, if any."""
+    path = out / "certificate" / "certificate.json"
+    if not path.exists():
+        return []
+    cert = json.loads(path.read_text())
+    m = cert["margins"]
+    failed = [c["name"] for c in cert["claims"] if not c["passed"]]
+    lines = [
+        "## Verification certificate",
+        "",
+        f"**{'PASS' if cert['passed'] else 'FAIL'}**: {len(cert['claims'])} claims"
+        + (f", failing: {'; '.join(failed)}" if failed else ", all hold") + ".",
+        f"Margins: attitude lag up to {m['attitude_lag_s']:.3f} s, controller rate at least {m['min_rate_hz']:.1f} Hz, "
+        f"mass error {m['mass_error_pct']:.1f} %.",
+        "Full record: [certificate.md](certificate/certificate.md), [certificate.json](certificate/certificate.json).",
+        "",
+        "![poles](certificate/poles.png)",
+        "![Lyapunov](certificate/lyapunov.png)",
+        "![step](certificate/step.png)",
+        "",
+    ]
+    return lines
 
 
 def _experiments_section(out):

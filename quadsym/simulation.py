@@ -94,17 +94,11 @@ def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, comp
     noise = np.zeros((k, 6)) if noise is None else np.ascontiguousarray(noise, dtype=float)
     dropped = np.zeros(k) if dropped is None else np.ascontiguousarray(dropped, dtype=float)
     motors_on = np.ones(k) if motors_on is None else np.ascontiguousarray(motors_on, dtype=float)
+    from .buffers import evaluate
+
     run = _runner(cfg, k, compiled)
-    # CasADi stores matrices column-major: a (K, n) C-ordered array is the (n, K) matrix it expects.
-    args = [np.ascontiguousarray(s0, dtype=float), references, noise, dropped, motors_on]
-    states = np.empty((k, LOOP_STATE_SIZE))
-    commands = np.empty((k, COMMAND_SIZE))
-    buf, trigger = run.buffer()
-    for i, a in enumerate(args):
-        buf.set_arg(i, memoryview(a))
-    buf.set_res(0, memoryview(states))
-    buf.set_res(1, memoryview(commands))
-    trigger()
+    states, commands = evaluate(run, [s0, references, noise, dropped, motors_on],
+                                [(k, LOOP_STATE_SIZE), (k, COMMAND_SIZE)])
     return states, commands
 
 
@@ -131,6 +125,8 @@ class SimulationResult:
         Time spent simulating (s).
     transitions : list
         The flight-mode machine's history.
+    integrator : (n, 3) array
+        The outer law's integrator (rho or sigma) at each sample.
     """
 
     t: np.ndarray
@@ -142,6 +138,7 @@ class SimulationResult:
     config: object
     wall_time_s: float
     transitions: list = field(default_factory=list)
+    integrator: np.ndarray = None
 
     @property
     def position(self):
@@ -224,7 +221,7 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     s = initial_loop_state(cfg, x0, np.zeros(3))
     fsm.command(Command.TAKEOFF, 0.0, x0[0:3])
     period = 1.0 / rate
-    rows_t, rows_x, rows_ref, rows_cmd, rows_mode = [0.0], [x0.copy()], [], [], []
+    rows_t, rows_x, rows_ref, rows_cmd, rows_mode, rows_int = [0.0], [x0.copy()], [], [], [], []
     track_started = False
     wall = 0.0
     k = 0
@@ -247,12 +244,14 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
             e0 = refs[0, 0:3] - s[0:3]
             s[19:22] = -e0 / lam if controller == "pid" else 0.0
             s[28:31] = refs[0, 0:3]
+            rows_int.append(s[19:22].copy())
         start = time.perf_counter()
         states, commands = run_loop(cfg, s, refs, noise[k:k + n], dropped[k:k + n], motors, compiled)
         wall += time.perf_counter() - start
         s = states[-1].copy()
         rows_t.extend(times + period)
         rows_x.extend(states[:, :STATE_SIZE])
+        rows_int.extend(states[:, 19:22])
         # log the reference at the time of the state logged with it (the end of each period)
         rows_ref.extend(_reference_rows([fsm.setpoint(tt + period) for tt in times]))
         rows_cmd.extend(commands)
@@ -267,5 +266,5 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     return SimulationResult(
         t=np.asarray(rows_t), state=np.asarray(rows_x), reference=reference, command=command, mode=modes,
         track_window=(track_start, min(end, duration)), config=cfg, wall_time_s=wall,
-        transitions=list(fsm.history),
+        transitions=list(fsm.history), integrator=np.asarray(rows_int),
     )

@@ -1,4 +1,4 @@
-"""What may import what (ARCHITECTURE.md): the library never imports derivations or verify,
+"""What may import what (ARCHITECTURE.md): the library never imports derivations, nor verify but from the CLI,
 and imports sympy, control and matplotlib only inside the functions that need them."""
 
 import ast
@@ -24,9 +24,11 @@ def _imports(path, top_level_only):
 
 @pytest.mark.parametrize("path", sorted((REPO / "quadsym").glob("*.py")), ids=lambda p: p.name)
 def test_library_does_not_import_upwards(path):
+    forbidden = ["derivations", "quadsym.derivations", ".derivations"]
+    if path.name != "cli.py":  # the CLI is the front end of verify too (`quadsym verify`)
+        forbidden += ["verify", "quadsym.verify", ".verify"]
     for name in _imports(path, top_level_only=False):
-        assert not name.startswith(("derivations", "verify", "quadsym.derivations", "quadsym.verify", ".derivations",
-                                    ".verify")), f"{path.name} imports {name}"
+        assert not name.startswith(tuple(forbidden)), f"{path.name} imports {name}"
 
 
 @pytest.mark.parametrize("path", sorted((REPO / "quadsym").glob("*.py")), ids=lambda p: p.name)

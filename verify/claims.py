@@ -17,14 +17,21 @@ class Claim:
     value : float
         The measured quantity.
     bound : float
-        The bound ``value`` must not exceed.
+        The bound ``value`` is compared with.
+    relation : {"<=", ">="}
+        How: ``value <= bound`` (the default) or ``value >= bound``.
     """
 
     name: str
     passed: bool
     value: float
     bound: float
+    relation: str = "<="
 
     def to_dict(self):
         """Plain-JSON view (numpy scalars converted)."""
-        return {"name": self.name, "passed": bool(self.passed), "value": float(self.value), "bound": float(self.bound)}
+        import math
+
+        finite = lambda x: float(x) if math.isfinite(float(x)) else None  # noqa: E731 - strict JSON
+        return {"name": self.name, "passed": bool(self.passed), "value": finite(self.value),
+                "bound": finite(self.bound), "relation": self.relation}

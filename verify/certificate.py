@@ -1,0 +1,242 @@
+"""The verification certificate of a design: every claim with its measured value, bound and verdict.
+
+``quadsym verify`` builds it with :func:`certify` and writes it with
+:func:`write_certificate` (Markdown, JSON and figures).
+"""
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from quadsym.gains import design_gains, designed_roots
+
+from .claims import Claim
+from .roots import check_roots
+
+__all__ = ["Certificate", "certify", "write_certificate", "TILT_SCENARIOS", "CERTIFICATE_FILES"]
+
+#: Files :func:`write_certificate` writes.
+CERTIFICATE_FILES = ("certificate.md", "certificate.json", "poles.png", "lyapunov.png", "step.png")
+
+#: Scenarios flown to check Assumption 3 (|phi|, |theta| <= pi/6).
+TILT_SCENARIOS = ("circle", "figure8", "waypoints", "square")
+
+
+@dataclass
+class Certificate:
+    """Claims, margins and the data behind the figures."""
+
+    design_name: str
+    rate: float
+    attitude_lag: float
+    claims: list
+    margins: dict
+    details: dict = field(default_factory=dict)
+    figures: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def passed(self):
+        return all(c.passed for c in self.claims)
+
+    def to_dict(self):
+        """The JSON object ``quadsym verify --json`` prints (an infinite margin is null)."""
+        return _finite({
+            "design": self.design_name,
+            "passed": self.passed,
+            "rate_hz": self.rate,
+            "attitude_lag_s": self.attitude_lag,
+            "claims": [c.to_dict() for c in self.claims],
+            "margins": self.margins,
+            "details": self.details,
+        })
+
+
+def _finite(value):
+    """The value with every non-finite float replaced by None (strict JSON has no Infinity)."""
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _claim(name, value, bound, relation="<="):
+    passed = value <= bound if relation == "<=" else value >= bound
+    return Claim(name, bool(passed and math.isfinite(value)), float(value), float(bound), relation)
+
+
+def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
+    """Verify a design.
+
+    Parameters
+    ----------
+    design : Design
+    rate : float
+        Controller rate (Hz) of the sampled-loop claims and the flights.
+    attitude_lag : float
+        First-order lag (s) the outer-loop claims assume for the inner loop; 0 is ideal.
+    gains : DesignGains, optional
+        Gains to verify instead of the design's own (to check that corrupted gains are caught).
+    fly : bool
+        Fly the scenarios (Assumption 3 and the Lyapunov function along a flight).
+
+    Returns
+    -------
+    Certificate
+    """
+    from quadsym.closed_loop import LoopConfig
+    from quadsym.params import _positive
+
+    from . import margins as mg
+    from .full_loop import full_loop_poles, sampled_loop_poles
+    from .lyapunov import along_flight, check_error_dynamics
+
+    rate = _positive("rate", rate, "Hz")
+    if not (attitude_lag >= 0 and math.isfinite(attitude_lag)):
+        from quadsym.errors import ParameterError
+
+        raise ParameterError("attitude_lag", attitude_lag, "a finite number >= 0 (s)")
+    cfg = LoopConfig(design, "pid", rate=rate)
+    gains = gains or design_gains(design)
+    grav = design.vehicle.gravity
+    claims = list(check_roots(gains))
+
+    lyap = check_error_dynamics()
+    claims.append(_claim("error dynamics (12): L of (46) never increases (largest relative step increase)",
+                         lyap["max_increase"], 1e-12))
+    claims.append(_claim("error dynamics (12): L_dot = -r^T (P1 K_r/m) r (largest relative error)",
+                         lyap["max_rate_error"], 1e-10))
+
+    lags, rates, lighter, heavier, deviations = [], [], [], [], []
+    for axis, g in gains.axes.items():
+        designed = designed_roots(g.natural_frequency, g.damping_ratio, g.lam)
+        lags.append(mg.attitude_lag_margin(grav, g.p, g.i, g.d))
+        rates.append(mg.min_rate(grav, g.p, g.i, g.d, designed, tau=attitude_lag))
+        deviations.append(mg.pole_deviation(mg.sampled_axis_poles(grav, g.p, g.i, g.d, rate, attitude_lag),
+                                            designed, rate))
+        if axis == "z":
+            low, high = mg.mass_margin(grav, g.p, g.i, g.d, g.damping_ratio)
+            lighter.append(low)
+            heavier.append(high)
+    lag_margin, min_rate = min(lags), max(rates)
+    claims.append(_claim(f"outer loop stable with an attitude lag of {attitude_lag:g} s (lag vs largest stable lag)",
+                         attitude_lag, lag_margin))
+    claims.append(_claim(f"sampled outer loop at {rate:g} Hz: designed poles within 5 % (largest deviation)",
+                         max(deviations), 0.05))
+    claims.append(_claim("controller rate at least the minimum for 5 % (Hz)", rate, min_rate, ">="))
+
+    full = full_loop_poles(cfg)
+    claims.append(_claim("complete loop (plant + inner + outer), continuous: stable (largest real part, 1/s)",
+                         float(np.max(full.poles.real)), 0.0 - 1e-12))
+    claims.append(_claim("complete loop, continuous: designed poles within 10 % (largest deviation)",
+                         full.max_deviation, 0.10))
+    sampled = sampled_loop_poles(cfg)
+    claims.append(_claim(f"complete loop sampled at {rate:g} Hz: stable (largest |z|)",
+                         float(np.max(np.abs(sampled.poles))), 1.0 - 1e-12))
+
+    details = {"full_loop": full.to_dict(), "sampled_loop": sampled.to_dict(), "error_dynamics_check": lyap}
+    figures = {"full": full, "sampled": sampled, "gains": gains}
+    if fly:
+        from quadsym.scenario_metrics import scenario_metrics
+        from quadsym.simulation import simulate
+
+        tilts = {}
+        for scenario in TILT_SCENARIOS:
+            result = simulate(design, scenario, "pid", rate=rate)
+            tilts[scenario] = scenario_metrics(result, scenario)["max_tilt_rad"]
+            claims.append(_claim(f"{scenario}: |phi|, |theta| within pi/6 (Assumption 3) (largest, rad)",
+                                 tilts[scenario], math.pi / 6))
+        flight = along_flight(simulate(design, "figure8", "backstepping", rate=rate))
+        claims.append(_claim("figure-8 flight: L_dot equals (50) with the measured F~_d (largest relative error)",
+                             flight["decomposition_error"], 1e-6))
+        details["lyapunov_along_flight"] = {k: v for k, v in flight.items() if not isinstance(v, np.ndarray)}
+        details["max_tilt_rad"] = tilts
+        figures["flight"] = flight
+    margins = {
+        "attitude_lag_s": lag_margin,
+        "min_rate_hz": min_rate,
+        "mass_error_pct": 100.0 * min(-min(lighter), min(heavier)),
+        "mass_error_range_pct": [100.0 * min(lighter), 100.0 * min(heavier)],
+    }
+    return Certificate(design.name, rate, attitude_lag, claims, margins, details, figures)
+
+
+def _markdown(cert):
+    m = cert.margins
+    lines = [
+        f"# Verification certificate: design `{cert.design_name}`",
+        "",
+        f"Controller rate {cert.rate:g} Hz; inner loop {'ideal' if cert.attitude_lag == 0 else f'a {cert.attitude_lag:g} s lag'} "
+        "in the outer-loop claims.",
+        "",
+        f"**Overall: {'PASS' if cert.passed else 'FAIL'}**",
+        "",
+        "| claim | value | bound | result |",
+        "|---|---|---|---|",
+    ]
+    for c in cert.claims:
+        lines.append(f"| {c.name} | {c.value:.4g} | {c.relation} {c.bound:.4g} | {'pass' if c.passed else '**FAIL**'} |")
+    lines += [
+        "",
+        "## How far the guarantee survives a real inner loop",
+        "",
+        "The paper's guarantee (Theorem 1) holds for the error dynamics with F~_d = 0, a perfect inner loop.",
+        f"- The outer loop stays stable for a first-order attitude lag up to **{m['attitude_lag_s']:.3f} s**",
+        "  (largest over axes of tau s^4 + s^3 + gD s^2 + gP s + gI having all roots in the left half-plane).",
+        f"- The controller must run at **{m['min_rate_hz']:.1f} Hz** or faster for the designed poles to stay within",
+        "  5 % of their continuous-time values.",
+        f"- The fixed gains tolerate a mass error of **{m['mass_error_pct']:.1f} %** (from {m['mass_error_range_pct'][0]:.1f} %",
+        f"  to +{m['mass_error_range_pct'][1]:.1f} %) with the altitude loop stable and within 10 % of the designed zeta;",
+        "  x and y do not depend on the mass once the thrust has settled at m g.",
+    ]
+    full = cert.details["full_loop"]
+    lines += [
+        f"- With the simulated inner loop (plant, motors, attitude PID, mixer) the designed poles move by up to",
+        f"  {100 * full['max_deviation']:.1f} % (continuous) and "
+        f"{100 * cert.details['sampled_loop']['max_deviation']:.1f} % (sampled at {cert.rate:g} Hz).",
+    ]
+    if "lyapunov_along_flight" in cert.details:
+        f = cert.details["lyapunov_along_flight"]
+        lines += [
+            f"- Along a simulated figure-8 with the exact law, L_dot > 0 on {100 * f['positive_fraction']:.1f} % of the samples",
+            f"  (largest {f['max_L_dot']:.3g}); there the median |F~_d| is {f['force_error_where_positive']:.3g} N, against "
+            f"{f['force_error_elsewhere']:.3g} N elsewhere: the increase comes from the inner loop's force error.",
+        ]
+    lines += ["", "## Poles of the complete loop (continuous), designed ones identified", "",
+              "| axis | designed | found | deviation |", "|---|---|---|---|"]
+    for axis, rows in full["designed"].items():
+        for row in rows:
+            d, f = row["designed"], row["found"]
+            lines.append(f"| {axis} | {d[0]:.4f}{d[1]:+.4f}j | {f[0]:.4f}{f[1]:+.4f}j | {100 * row['deviation']:.2f} % |")
+    lines += ["", "Other poles (attitude, yaw, motors): " + ", ".join(
+        f"{o['pole'][0]:.2f}{o['pole'][1]:+.2f}j (zeta {o['zeta']:.2f})" for o in full["others"]), "",
+        "![poles](poles.png)", "", "![Lyapunov function](lyapunov.png)", "", "![error step response](step.png)", ""]
+    return "\n".join(lines)
+
+
+def write_certificate(cert, out, force=False):
+    """Write certificate.md, certificate.json and the figures into ``out``.
+
+    Raises :class:`quadsym.flight_output.OutputExistsError` if a file exists and ``force`` is False.
+    """
+    from quadsym.flight_output import OutputExistsError
+
+    from .certificate_plots import lyapunov_plot, pole_plot, step_plot
+
+    out = Path(out)
+    files = {name: out / name for name in CERTIFICATE_FILES}
+    existing = [str(p) for p in files.values() if p.exists()]
+    if existing and not force:
+        raise OutputExistsError(f"--out: {existing[0]} exists (use --force to overwrite)")
+    out.mkdir(parents=True, exist_ok=True)
+    files["certificate.json"].write_text(json.dumps(cert.to_dict(), indent=2) + "\n")
+    files["certificate.md"].write_text(_markdown(cert))
+    pole_plot(cert, files["poles.png"])
+    lyapunov_plot(cert, files["lyapunov.png"])
+    step_plot(cert, files["step.png"])
+    return {k: str(v) for k, v in files.items()}

@@ -1,0 +1,157 @@
+"""Poles of the complete closed loop (plant + inner attitude loop + outer law) about hover.
+
+The continuous-time loop is assembled from the same pieces the simulation
+uses (``quadsym.closed_loop.inner_law``, ``outer_law``, ``quadsym.plant``),
+linearised with CasADi Jacobians, and its poles and damping computed with
+python-control (``poles``, ``damp``). The designed poles (-lambda and the
+pair, per axis) are identified among them by a best one-to-one matching;
+the rest (attitude, yaw, motors) are reported. The sampled-data loop at the
+controller rate is the Jacobian of the outer-period map
+(``quadsym.linearize``), whose z-plane poles are compared with exp(s T).
+"""
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from quadsym.closed_loop import inner_law, outer_law
+from quadsym.gains import design_gains, designed_roots
+from quadsym.plant import plant_rhs
+
+__all__ = ["continuous_loop_matrix", "PoleReport", "full_loop_poles", "sampled_loop_poles"]
+
+
+def continuous_loop_matrix(cfg, point=(0.0, 0.0, 0.75)):
+    """A of the continuous closed loop linearised at hover at ``point``.
+
+    State: plant (12), rotor speeds (4, if the motors lag), attitude
+    integrators (3), outer integrator (3).
+    """
+    import casadi as ca
+
+    from quadsym.backend import casadi_ops
+
+    v = cfg.design.vehicle
+    lag = cfg.motor_lag and v.motor_time_constant > 0
+    n = 12 + (4 if lag else 0) + 6
+    xc = ca.SX.sym("xc", n)
+    body = xc[0:12]
+    omega = xc[12:16] if lag else None
+    att = xc[n - 6:n - 3]
+    integ = xc[n - 3:n]
+    ref = ca.DM([*point, 0, 0, 0, 0, 0, 0])
+    cmd, integ_rate, _ = outer_law(cfg, body[0:6], ref, integ)
+    plant_state = ca.vertcat(body, omega if lag else ca.SX.zeros(4))
+    omega_cmd, att_rate = inner_law(cfg, plant_state, att, cmd)
+    actual = omega if lag else omega_cmd
+    rigid = plant_rhs(casadi_ops(), body, actual, v)
+    parts = [rigid]
+    if lag:
+        parts.append((omega_cmd - omega) / v.motor_time_constant)
+    parts += [att_rate, integ_rate]
+    f = ca.vertcat(*parts)
+    jac = ca.Function("quadsym_continuous_loop_jacobian", [xc], [ca.jacobian(f, xc), f])
+    eq = np.zeros(n)
+    eq[0:3] = point
+    if lag:
+        eq[12:16] = v.hover_rotor_speed
+    a, residual = jac(eq)
+    if np.max(np.abs(np.array(residual))) > 1e-9:
+        raise ArithmeticError("hover is not an equilibrium of the continuous loop")
+    return np.array(a)
+
+
+class PoleReport:
+    """Poles of a loop and the designed ones identified among them.
+
+    Attributes
+    ----------
+    poles : numpy.ndarray
+        All poles (1/s, or z for a sampled loop).
+    designed : dict
+        axis -> list of (designed pole, matched pole, relative deviation).
+    others : list of (pole, natural frequency, damping)
+        Poles not matched to a designed one.
+    max_deviation : float
+        Largest relative deviation of a matched pole.
+    """
+
+    def __init__(self, poles, designed, others):
+        self.poles = poles
+        self.designed = designed
+        self.others = others
+        self.max_deviation = max(dev for rows in designed.values() for _, _, dev in rows)
+
+    def to_dict(self):
+        """Plain-JSON view."""
+        c = lambda z: [float(np.real(z)), float(np.imag(z))]  # noqa: E731
+        return {
+            "max_deviation": self.max_deviation,
+            "designed": {a: [{"designed": c(d), "found": c(f), "deviation": dev} for d, f, dev in rows]
+                         for a, rows in self.designed.items()},
+            "others": [{"pole": c(p), "wn": w, "zeta": z} for p, w, z in self.others],
+        }
+
+
+def _identify(poles, targets_by_axis, mapping=lambda z: z):
+    flat = [(axis, t) for axis, targets in targets_by_axis.items() for t in targets]
+    mapped = np.array([mapping(t) for _, t in flat])
+    cost = np.abs(mapped[:, None] - poles[None, :]) / np.abs(mapped)[:, None]
+    rows, cols = linear_sum_assignment(cost)
+    designed = {axis: [] for axis in targets_by_axis}
+    for r, c in zip(rows, cols):
+        axis, target = flat[r]
+        designed[axis].append((mapping(target), poles[c], float(cost[r, c])))
+    others = [p for k, p in enumerate(poles) if k not in set(cols)]
+    return designed, others
+
+
+def _targets(cfg):
+    return {axis: designed_roots(g.natural_frequency, g.damping_ratio, g.lam)
+            for axis, g in design_gains(cfg.design).axes.items()}
+
+
+def full_loop_poles(cfg):
+    """Continuous-time poles of the complete loop, with the designed ones identified.
+
+    Returns
+    -------
+    PoleReport
+    """
+    import control as ct
+
+    a = continuous_loop_matrix(cfg)
+    system = ct.ss(a, np.zeros((a.shape[0], 1)), np.zeros((1, a.shape[0])), 0)
+    poles = np.asarray(ct.poles(system))
+    designed, others = _identify(poles, _targets(cfg))
+    wn, zeta, _ = ct.damp(system, doprint=False)
+    info = {complex(p): (float(w), float(z)) for p, w, z in zip(poles, wn, zeta)}
+    others = [(p, *info.get(complex(p), (abs(p), -np.real(p) / abs(p) if abs(p) else 1.0))) for p in others]
+    return PoleReport(poles, designed, others)
+
+
+def sampled_loop_poles(cfg):
+    """z-plane poles of the sampled loop at the controller rate.
+
+    The designed poles are matched in the s-plane: each z is mapped by
+    s = ln(z) / T (poles at z = 0, the loop's pure delays, are kept out of the
+    matching) and compared with the designed s, so the deviation means the same
+    as for :func:`full_loop_poles`.
+
+    Returns
+    -------
+    PoleReport
+        ``poles`` and the ``found`` values are z; ``designed`` holds exp(s T).
+    """
+    from quadsym.linearize import linearized_loop
+
+    a, _, _, _ = linearized_loop(cfg)
+    z = np.linalg.eigvals(a)
+    period = 1.0 / cfg.rate
+    alive = np.abs(z) > 1e-12
+    s_equivalent = np.log(z[alive].astype(complex)) / period
+    designed_s, others_s = _identify(s_equivalent, _targets(cfg))
+    designed = {axis: [(np.exp(d * period), np.exp(f * period), dev) for d, f, dev in rows]
+                for axis, rows in designed_s.items()}
+    others = [(np.exp(p * period), float(abs(p)), float(-np.real(p) / abs(p)) if abs(p) else 1.0) for p in others_s]
+    others += [(complex(0.0), float("inf"), 1.0)] * int(np.count_nonzero(~alive))
+    return PoleReport(z, designed, others)

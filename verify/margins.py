@@ -1,0 +1,164 @@
+"""Robustness margins of the outer loop, each computed (python-control), never assumed.
+
+Per axis the outer loop is the PID acting through the tilt (or thrust) on a
+double integrator, e_ddot = -g theta for x, with the inner loop modelled as
+a first-order lag tau on the angle, theta_dot = (theta_d - theta)/tau
+(tau = 0: a perfect inner loop). The characteristic polynomial is
+tau s^4 + s^3 + gD s^2 + gP s + gI.
+
+- :func:`attitude_lag_margin`: the largest tau that keeps it stable.
+- :func:`min_rate`: the lowest controller rate at which the sampled loop
+  (plant discretised with zero-order hold by ``control.c2d``, PID on the
+  sampled state, integrator by forward Euler) keeps every designed pole
+  within 5 % of its continuous-time value.
+- :func:`mass_margin`: the mass error the fixed gains tolerate while stable
+  and within 10 % of the designed zeta. x and y do not depend on the mass
+  (the thrust settles at m' g, so a tilt theta accelerates by g theta for
+  any m'); z does: a vehicle of mass m' = m (1 + delta) sees the z loop gain
+  scaled by 1/(1 + delta).
+"""
+
+import math
+
+import numpy as np
+
+__all__ = [
+    "outer_axis_poles",
+    "attitude_lag_margin",
+    "sampled_axis_poles",
+    "pole_deviation",
+    "min_rate",
+    "mass_margin",
+    "dominant_damping",
+]
+
+
+def outer_axis_poles(gravity, p, i, d, tau=0.0, gain=1.0):
+    """Closed-loop poles of one axis: loop PID (D s^2 + P s + I)/s times g gain / (s^2 (tau s + 1)).
+
+    Returns
+    -------
+    numpy.ndarray of complex
+    """
+    import control as ct
+
+    pid = ct.tf([d, p, i], [1, 0])
+    plant = ct.tf([gravity * gain], [tau, 1, 0, 0] if tau > 0 else [1, 0, 0])
+    return np.asarray(ct.poles(ct.feedback(pid * plant, 1)))
+
+
+def _bisect(predicate, low, high, iterations=60):
+    """Largest x in [low, high] with predicate(x) true, given predicate(low) true and predicate(high) false."""
+    for _ in range(iterations):
+        mid = 0.5 * (low + high)
+        if predicate(mid):
+            low = mid
+        else:
+            high = mid
+    return low
+
+
+def attitude_lag_margin(gravity, p, i, d):
+    """Largest first-order attitude lag tau (s) for which the axis stays stable.
+
+    Found by bisection on the computed poles (tests compare it with the
+    Hurwitz closed form).
+    """
+    stable = lambda tau: np.max(outer_axis_poles(gravity, p, i, d, tau).real) < 0  # noqa: E731
+    high = 1.0
+    while stable(high):
+        high *= 2.0
+        if high > 1e6:
+            return math.inf
+    return _bisect(stable, 0.0, high)
+
+
+def sampled_axis_poles(gravity, p, i, d, rate, tau=0.0):
+    """z-plane poles of one axis with the controller at ``rate`` (Hz).
+
+    The plant (position, velocity[, angle]) driven by the held command is
+    discretised with ``control.c2d(..., "zoh")``; the PID reads the sampled
+    position and velocity, its integrator is sigma_{k+1} = sigma_k + T e_k
+    (as ``quadsym.closed_loop`` does).
+    """
+    import control as ct
+
+    period = 1.0 / rate
+    if tau > 0:
+        a = np.array([[0, 1, 0], [0, 0, gravity], [0, 0, -1 / tau]])
+        b = np.array([[0], [0], [1 / tau]])
+    else:
+        a = np.array([[0, 1], [0, 0]])
+        b = np.array([[0], [gravity]])
+    n = a.shape[0]
+    plant = ct.c2d(ct.ss(a, b, np.eye(n), np.zeros((n, 1))), period, "zoh")
+    ad, bd = np.asarray(plant.A), np.asarray(plant.B)
+    # closed loop on (plant, sigma); reference 0 so e = -x, e_dot = -v
+    k = np.zeros((1, n))
+    k[0, 0], k[0, 1] = p, d
+    closed = np.zeros((n + 1, n + 1))
+    closed[:n, :n] = ad - bd @ k
+    closed[:n, n:] = bd * i
+    closed[n, 0] = -period
+    closed[n, n] = 1.0
+    return np.linalg.eigvals(closed)
+
+
+def pole_deviation(z_poles, designed, rate):
+    """Largest relative distance between the designed poles and their best-matched sampled poles.
+
+    Each z is mapped by s = ln(z) / T; with more sampled poles than designed
+    ones (an attitude lag adds one) the designed poles are matched one-to-one
+    to the closest.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    s = np.log(np.asarray(z_poles, dtype=complex)) * rate
+    designed = np.asarray(list(designed), dtype=complex)
+    cost = np.abs(designed[:, None] - s[None, :]) / np.abs(designed)[:, None]
+    rows, cols = linear_sum_assignment(cost)
+    return float(cost[rows, cols].max())
+
+
+def min_rate(gravity, p, i, d, designed, tolerance=0.05, tau=0.0):
+    """Lowest controller rate (Hz) at which every designed pole is within ``tolerance`` (relative)."""
+    def ok(rate):
+        return pole_deviation(sampled_axis_poles(gravity, p, i, d, rate, tau), designed, rate) <= tolerance
+
+    high = 1e4
+    if not ok(high):
+        return math.inf
+    low = 1e-2
+    while ok(low):
+        low /= 2
+    # ok is monotone in the rate: find the boundary on a log scale
+    log_boundary = _bisect(lambda lr: not ok(math.exp(lr)), math.log(low), math.log(high))
+    return math.exp(log_boundary)
+
+
+def dominant_damping(poles):
+    """Damping ratio of the complex pair with the largest imaginary part (1.0 if all poles are real)."""
+    poles = np.asarray(poles)
+    complex_ = poles[np.abs(poles.imag) > 1e-9]
+    if complex_.size == 0:
+        return 1.0
+    z = complex_[np.argmax(complex_.imag)]
+    return float(-z.real / abs(z))
+
+
+def mass_margin(gravity, p, i, d, damping_ratio, tolerance=0.10):
+    """Mass errors (fractions) the z loop tolerates: stable and within ``tolerance`` of the designed zeta.
+
+    Returns
+    -------
+    (float, float)
+        The largest under-estimate and over-estimate of the actual mass,
+        as fractions delta_low < 0 < delta_high of the design mass.
+    """
+    def ok(delta):
+        poles = outer_axis_poles(gravity, p, i, d, gain=1.0 / (1.0 + delta))
+        return np.max(poles.real) < 0 and abs(dominant_damping(poles) - damping_ratio) <= tolerance * damping_ratio
+
+    heavier = _bisect(ok, 0.0, 100.0) if not ok(100.0) else math.inf
+    lighter = -_bisect(lambda x: ok(-x), 0.0, 0.999) if not ok(-0.999) else -0.999
+    return lighter, heavier
