@@ -38,7 +38,7 @@ from .plant import STATE_SIZE, plant_step
 from .tracker_params import tracker_parameters
 
 __all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
-           "outer_period_function", "ATTITUDE_INTEGRAL_LIMIT"]
+           "inner_parameters", "outer_parameters", "outer_period_function", "ATTITUDE_INTEGRAL_LIMIT"]
 
 LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6 + 3
 REFERENCE_SIZE = 9
@@ -127,7 +127,24 @@ class LoopConfig:
                 f"tilt_limit={self.tilt_limit}, reference_jumps={self.reference_jumps})")
 
 
-def inner_law(cfg, x, att_int, cmd):
+def inner_parameters(cfg):
+    """Numeric parameters of :func:`inner_law` for ``cfg``'s design (a dict of floats and lists)."""
+    v = cfg.design.vehicle
+    gains = attitude_gains(cfg.design)
+    return {"att_p": gains["p"], "att_i": gains["i"], "att_d": gains["d"], "arm": v.arm_length,
+            "thrust_factor": v.thrust_factor, "drag_factor": v.drag_factor, "mass": v.mass,
+            "omega_h": v.hover_rotor_speed}
+
+
+def outer_parameters(cfg):
+    """Numeric parameters of :func:`outer_law` for ``cfg``'s design and limits."""
+    law = tracker_parameters(cfg.design, cfg.controller)
+    lam = [ax.lam for ax in cfg.design.axes.values()]
+    tilt = cfg.tilt_limit if cfg.tilt_limit is not None else math.inf
+    return {**law, "lam": lam, "tilt": tilt}
+
+
+def inner_law(cfg, x, att_int, cmd, params=None):
     """Inner attitude PID (41)-(42) and the mixer: rotor-speed commands and the integrators' derivative.
 
     Parameters
@@ -139,6 +156,8 @@ def inner_law(cfg, x, att_int, cmd):
         Attitude integrators (rad s).
     cmd : casadi.SX (5)
         phi_d, theta_d, psi_d (rad), mu_d (N), w_d_dot (m/s^2).
+    params : dict, optional
+        :func:`inner_parameters`, as numbers (default, baked in) or CasADi symbols (run-time gains).
 
     Returns
     -------
@@ -148,28 +167,36 @@ def inner_law(cfg, x, att_int, cmd):
     import casadi as ca
 
     ops = casadi_ops()
-    v = cfg.design.vehicle
-    gains = attitude_gains(cfg.design)
+    q = inner_parameters(cfg) if params is None else params
     phi_d, theta_d, psi_d, mu_d, w_d_dot = (cmd[k] for k in range(5))
     eta = x[6:9]
     w = x[9:12]
     # the commands are held between outer updates, so their rates are zero: (42) gives w_d = 0
     rates_d = desired_body_rates(ops, phi_d, theta_d, ca.SX.zeros(3))
     increments, error = attitude_pid(ops, [phi_d, theta_d, psi_d], eta, rates_d, w, att_int,
-                                     gains["p"], gains["i"], gains["d"])
-    omega_h = v.hover_rotor_speed
+                                     _items(q["att_p"]), _items(q["att_i"]), _items(q["att_d"]))
+    omega_h = q["omega_h"]
     if cfg.mixer == "exact":
-        tau = ca.vertcat(*[k * increments[j] for j, k in
-                           enumerate(torque_gains(v.arm_length, v.thrust_factor, v.drag_factor, omega_h))])
-        squares = exact_mixer(ops, mu_d, tau, v.arm_length, v.thrust_factor, v.drag_factor)
+        gains = torque_gains(q["arm"], q["thrust_factor"], q["drag_factor"], omega_h)
+        tau = ca.vertcat(*[gains[j] * increments[j] for j in range(3)])
+        squares = exact_mixer(ops, mu_d, tau, q["arm"], q["thrust_factor"], q["drag_factor"])
         omega_cmd = ca.sqrt(ca.fmax(squares, 0))
     else:
-        d_net = net_speed_increment(v.mass, v.thrust_factor, omega_h, w_d_dot)  # (45)
+        d_net = net_speed_increment(q["mass"], q["thrust_factor"], omega_h, w_d_dot)  # (45)
         omega_cmd = linear_mixer(ops, omega_h, d_net, increments[0], increments[1], increments[2])  # (43)
     return omega_cmd, error
 
 
-def outer_law(cfg, measured, ref, integ):
+def _items(vector):
+    """A per-axis parameter as a list of 3 (numbers stay numbers, a CasADi vector is split)."""
+    if hasattr(vector, "nnz"):
+        import casadi as ca
+
+        return ca.vertsplit(vector)
+    return list(vector)
+
+
+def outer_law(cfg, measured, ref, integ, params=None):
     """The outer position law with the tilt limit: commands, the integrator's rate and the hold mask.
 
     Parameters
@@ -181,6 +208,8 @@ def outer_law(cfg, measured, ref, integ):
         xi_d, xi_dot_d, xi_ddot_d.
     integ : casadi.SX (3)
         rho (backstepping) or sigma (PID).
+    params : dict, optional
+        :func:`outer_parameters`, as numbers (default) or CasADi symbols.
 
     Returns
     -------
@@ -189,20 +218,22 @@ def outer_law(cfg, measured, ref, integ):
     """
     import casadi as ca
 
+    q = outer_parameters(cfg) if params is None else params
     xi_d, xi_dot_d, xi_ddot_d = ref[0:3], ref[3:6], ref[6:9]
     if cfg.controller == "backstepping":
+        law = {k: q[k] for k in ("m", "g", "lam", "kr", "ki", "fz_min")}
         out = backstepping_function()(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
-                                      xi_ddot_d=xi_ddot_d, rho=integ, psi_d=0,
-                                      **tracker_parameters(cfg.design, "backstepping"))
+                                      xi_ddot_d=xi_ddot_d, rho=integ, psi_d=0, **law)
         rate_of_integral = out["rho_dot"]
     else:
+        law = {k: q[k] for k in ("m", "g", "p", "i", "d")}
         out = pid_function("pid")(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
-                                  xi_ddot_d=xi_ddot_d, sigma=integ, psi=0, **tracker_parameters(cfg.design, "pid"))
+                                  xi_ddot_d=xi_ddot_d, sigma=integ, psi=0, **law)
         rate_of_integral = out["sigma_dot"]
     phi_d, theta_d = out["phi_d"], out["theta_d"]
     hold = ca.SX.ones(3)
     if cfg.tilt_limit is not None:
-        limit = cfg.tilt_limit
+        limit = q["tilt"]
         # psi_d = 0: theta_d drives x, phi_d drives y; hold an axis' integrator while its command is clipped
         hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
         phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
