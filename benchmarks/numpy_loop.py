@@ -92,9 +92,12 @@ class NumpyLoop:
         hold = np.array([abs(theta_d) <= self.tilt, abs(phi_d) <= self.tilt, True], dtype=float)
         theta_d = min(max(theta_d, -self.tilt), self.tilt)
         phi_d = min(max(phi_d, -self.tilt), self.tilt)
+        thrust = self.m * (self.g + acc[2])
+        clipped = min(max(thrust, 0.1 * self.m * self.g), 4 * self.t * self.omega_max**2)
+        hold[2] = float(clipped == thrust)
         period = 1.0 / self.rate
         sigma = sigma + period * hold * e - (ref[0:3] - previous_ref - period * ref[3:6]) / self.lam
-        return np.array([phi_d, theta_d, 0.0, self.m * (self.g + acc[2]), 0.0]), sigma
+        return np.array([phi_d, theta_d, 0.0, clipped, 0.0]), sigma
 
     def run(self, x0, sigma0, references):
         """Fly the reference rows (K, 9); return the plant state at the end of each period (K, 16)."""

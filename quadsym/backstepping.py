@@ -37,7 +37,10 @@ def backstepping_function():
     lam, kr, ki = (ca.vertsplit(sym[k]) for k in ("lam", "kr", "ki"))
     force = eq.desired_force(ops, e, e_dot, sym["rho"], sym["xi_ddot_d"], sym["m"], sym["g"], lam, kr, ki)
     phi_d, theta_d, mu_d, limited = eq.inverse_kinematics(ops, force, sym["psi_d"], sym["fz_min"])
-    w_d_dot = eq.desired_vertical_acceleration(ops, mu_d, phi_d, theta_d, sym["m"], sym["g"])
+    # (20) w_d_dot = mu_d/m - g cos(phi_d) cos(theta_d), with cos(phi_d) cos(theta_d) = f_z/mu_d by (19):
+    # the same value without trigonometric calls (a test compares it with (20) as written)
+    fz_eff = ca.fmax(force[2], sym["fz_min"])
+    w_d_dot = mu_d / sym["m"] - sym["g"] * fz_eff / mu_d
     r = eq.sliding_variable(ops, e, e_dot, lam)
     return ca.Function(
         "quadsym_backstepping",

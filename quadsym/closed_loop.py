@@ -35,7 +35,7 @@ from .errors import ParameterError
 from .gains import attitude_gains
 from .pid import pid_function
 from .plant import STATE_SIZE, plant_step
-from .tracker_params import tracker_parameters
+from .tracker_params import DEFAULT_FZ_MIN_RATIO, tracker_parameters
 
 __all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
            "inner_parameters", "outer_parameters", "outer_period_function", "ATTITUDE_INTEGRAL_LIMIT"]
@@ -141,7 +141,9 @@ def outer_parameters(cfg):
     law = tracker_parameters(cfg.design, cfg.controller)
     lam = [ax.lam for ax in cfg.design.axes.values()]
     tilt = cfg.tilt_limit if cfg.tilt_limit is not None else math.inf
-    return {**law, "lam": lam, "tilt": tilt}
+    v = cfg.design.vehicle
+    return {**law, "lam": lam, "tilt": tilt, "thrust_min": DEFAULT_FZ_MIN_RATIO * v.mass * v.gravity,
+            "thrust_max": 4 * v.thrust_factor * v.max_rotor_speed**2}
 
 
 def inner_law(cfg, x, att_int, cmd, params=None):
@@ -238,7 +240,13 @@ def outer_law(cfg, measured, ref, integ, params=None):
         hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
         phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
         theta_d = ca.fmin(ca.fmax(theta_d, -limit), limit)
-    cmd = ca.vertcat(phi_d, theta_d, 0, out["mu_d"], out["w_d_dot"])
+    # thrust limits: at least a tenth of hover thrust (f_z <= 0 never reaches the mixer), at most
+    # what the rotors give; the altitude integrator holds while the thrust is clipped
+    mu_d = out["mu_d"]
+    clipped = ca.fmin(ca.fmax(mu_d, q["thrust_min"]), q["thrust_max"])
+    hold = ca.vertcat(hold[0], hold[1], hold[2] * (clipped == mu_d))
+    w_d_dot = out["w_d_dot"] + (clipped - mu_d) / q["m"]
+    cmd = ca.vertcat(phi_d, theta_d, 0, clipped, w_d_dot)
     return cmd, rate_of_integral, hold
 
 

@@ -158,8 +158,12 @@ def inverse_kinematics(ops, force, psi_d, fz_min):
     fx, fy, fz = force[0], force[1], force[2]
     fz_eff = ops.fmax(fz, fz_min)
     cp, sp = ops.cos(psi_d), ops.sin(psi_d)
-    theta_d = ops.atan2(fx * cp + fy * sp, fz_eff)  # (17)
-    phi_d = ops.atan2(ops.cos(theta_d) * (fx * sp - fy * cp), fz_eff)  # (18)
+    forward = fx * cp + fy * sp
+    theta_d = ops.atan2(forward, fz_eff)  # (17)
+    # cos(theta_d) = cos(atan2(forward, f_z)) = f_z / sqrt(forward^2 + f_z^2) for f_z > 0: the same
+    # number as (18)'s cos(theta_d) without a second trigonometric call (faster generated code)
+    cos_theta = fz_eff / ops.sqrt(forward**2 + fz_eff**2)
+    phi_d = ops.atan2(cos_theta * (fx * sp - fy * cp), fz_eff)  # (18)
     # (19) mu_d = f_z / (cos phi_d cos theta_d), which equals |F_d| since R is orthogonal;
     # the norm form has no division.
     mu_d = ops.sqrt(fx**2 + fy**2 + fz_eff**2)

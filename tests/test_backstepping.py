@@ -139,3 +139,18 @@ def test_exact_law_gives_designed_error_dynamics():
         r0 = (vd0[k] - y0[3 + k]) + lam * e0
         want = (expm(a * t_end) @ np.array([0.0, r0, e0]))[2]
         assert e_end[k] == pytest.approx(want, abs=1e-8)
+
+
+def test_simplified_kinematics_equal_eqs_18_and_20(rng):
+    """The generated law computes cos(theta_d) and cos(phi_d) cos(theta_d) algebraically; (18), (20) as written agree."""
+    params = tracker_parameters(preset("crazyflie"))
+    for _ in range(100):
+        args, out = _random_inputs(rng, params)
+        f = out["F_d"]
+        psi = args["psi_d"]
+        theta = np.arctan2(f[0] * np.cos(psi) + f[1] * np.sin(psi), f[2])  # (17)
+        phi = np.arctan2(np.cos(theta) * (f[0] * np.sin(psi) - f[1] * np.cos(psi)), f[2])  # (18)
+        mu = f[2] / (np.cos(phi) * np.cos(theta))  # (19)
+        w_d_dot = mu / params["m"] - params["g"] * np.cos(phi) * np.cos(theta)  # (20)
+        np.testing.assert_allclose([out["theta_d"][0], out["phi_d"][0], out["mu_d"][0], out["w_d_dot"][0]],
+                                   [theta, phi, mu, w_d_dot], rtol=1e-12, atol=1e-12)
