@@ -38,7 +38,8 @@ from .plant import STATE_SIZE, plant_step
 from .tracker_params import DEFAULT_FZ_MIN_RATIO, tracker_parameters
 
 __all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
-           "inner_parameters", "outer_parameters", "outer_period_function", "ATTITUDE_INTEGRAL_LIMIT"]
+           "inner_parameters", "outer_parameters", "outer_update", "inner_update", "outer_period_function",
+           "ATTITUDE_INTEGRAL_LIMIT"]
 
 LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6 + 3
 REFERENCE_SIZE = 9
@@ -250,6 +251,42 @@ def outer_law(cfg, measured, ref, integ, params=None):
     return cmd, rate_of_integral, hold
 
 
+def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1):
+    """One outer-law update: held commands and the integrator after one period.
+
+    Conditional integration (not while ``active`` is 0, nor on an axis whose
+    command is clipped) and, for the PID with ``reference_jumps="compensate"``,
+    the re-initialisation by -jump/lambda.
+
+    Returns
+    -------
+    (cmd, integ_next, hold)
+    """
+    import casadi as ca
+
+    q = outer_parameters(cfg) if params is None else params
+    period = 1.0 / cfg.rate if params is None else q["period"]
+    cmd, rate_of_integral, hold = outer_law(cfg, measured, ref, integ, q)
+    integ_next = integ + active * period * hold * rate_of_integral
+    if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
+        lam = q["lam"] if hasattr(q["lam"], "nnz") else ca.DM(q["lam"])
+        jump = ref[0:3] - previous_ref - period * ref[3:6]  # zero to O(T^2) on a smooth path
+        integ_next = integ_next - jump / lam
+    return cmd, integ_next, hold
+
+
+def inner_update(cfg, x, att, cmd, params=None, active=1):
+    """One inner-loop step: rotor-speed commands (unsaturated) and the attitude integrators after it."""
+    import casadi as ca
+
+    dt = 1.0 / cfg.inner_rate if params is None else params["dt"]
+    limit = ATTITUDE_INTEGRAL_LIMIT if params is None else params["att_limit"]
+    omega_cmd, att_rate = inner_law(cfg, x, att, cmd, params)
+    # conditional integration: only while flying; clamped (anti-windup)
+    att_next = ca.fmin(ca.fmax(att + active * dt * att_rate, -limit), limit)
+    return omega_cmd, att_next
+
+
 @lru_cache(maxsize=None)
 def outer_period_function(cfg):
     """CasADi Function ``(s, ref, noise, dropped, motors_on) -> (s_next, command)`` for one outer period.
@@ -271,22 +308,11 @@ def outer_period_function(cfg):
     motors_on = ca.SX.sym("motors_on")
     x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
     measured = ca.if_else(dropped > 0.5, last, x[0:6] + noise)
-    period = 1.0 / cfg.rate
-    cmd, rate_of_integral, hold = outer_law(cfg, measured, ref, integ)
-    # the outer integrator runs only while flying and unsaturated (conditional integration)
-    integ_next = integ + motors_on * period * hold * rate_of_integral
-    if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
-        lam = ca.DM([ax.lam for ax in cfg.design.axes.values()])
-        jump = ref[0:3] - previous_ref - period * ref[3:6]  # zero to O(T^2) on a smooth path
-        integ_next = integ_next - jump / lam
+    cmd, integ_next, _ = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
     step = plant_step(cfg.design.vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag)
-    dt = 1.0 / cfg.inner_rate
-    limit = ATTITUDE_INTEGRAL_LIMIT
     for _ in range(cfg.inner_steps):
-        omega_cmd, att_rate = inner_law(cfg, x, att, cmd)
+        omega_cmd, att = inner_update(cfg, x, att, cmd, active=motors_on)
         x = step(x, motors_on * omega_cmd)
-        # conditional integration: only while flying; clamped (anti-windup)
-        att = ca.fmin(ca.fmax(att + motors_on * dt * att_rate, -limit), limit)
     s_next = ca.vertcat(x, att, integ_next, measured, ref[0:3])
     return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on], [s_next, cmd],
                        ["s", "ref", "noise", "dropped", "motors_on"], ["s_next", "command"], {"cse": True})
