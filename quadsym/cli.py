@@ -134,9 +134,15 @@ def _cmd_simulate(args):
     duration = None if args.duration is None else _number("--duration", args.duration)
     noise = _number("--noise", args.noise)
     drop = _number("--drop-rate", args.drop_rate)
-    result = simulate(design, args.scenario, args.controller, rate=rate, duration=duration, noise_std=noise,
-                      drop_rate=drop, seed=args.seed, mixer=args.mixer, motor_lag=not args.no_motor_lag)
+    options = dict(rate=rate, duration=duration, noise_std=noise, drop_rate=drop, seed=args.seed, mixer=args.mixer,
+                   motor_lag=not args.no_motor_lag)
+    result = simulate(design, args.scenario, args.controller, backend=args.backend, **options)
     metrics = scenario_metrics(result, args.scenario)
+    if args.backend == "c":
+        import numpy as np
+
+        python = simulate(design, args.scenario, args.controller, backend="python", **options)
+        metrics["max_abs_diff_vs_python"] = float(np.max(np.abs(result.state - python.state)))
     paths = write_flight(result, args.out, args.scenario, args.controller, args.force) if args.out else {}
     report = {
         "scenario": args.scenario,
@@ -191,6 +197,17 @@ def _cmd_verify(args):
     return 0 if cert.passed else 1
 
 
+def _cmd_export_c(args):
+    from .export_c import export_c
+
+    design = design_from_args(args)
+    files = export_c(design, args.out, law=args.law, precision=args.precision, force=args.force,
+                     rate=_number("--rate", args.rate))
+    for path in files:
+        print(path)
+    return 0
+
+
 def _build_parser():
     parser = _Parser(prog="quadsym", description="Backstepping-designed PID for quadrotors.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
@@ -213,6 +230,8 @@ def _build_parser():
     sim.add_argument("--seed", type=int, default=0, help="seed of noise and packet loss")
     sim.add_argument("--mixer", choices=("exact", "linear"), default="exact")
     sim.add_argument("--no-motor-lag", action="store_true", help="rotors follow their commands instantly")
+    sim.add_argument("--backend", choices=("python", "c"), default="python",
+                     help="python: the CasADi loop; c: the exported C controller and vehicle model")
     sim.add_argument("--out", metavar="DIR", help="write CSV and PNG figures here")
     sim.add_argument("--force", action="store_true", help="overwrite existing output files")
     sim.add_argument("--json", action="store_true", help="print one JSON object")
@@ -228,6 +247,15 @@ def _build_parser():
     ver.add_argument("--no-flights", action="store_true", help="skip the simulated flights (faster)")
     ver.add_argument("--json", action="store_true", help="print one JSON object")
     ver.set_defaults(run=_cmd_verify)
+
+    exp = sub.add_parser("export-c", help="write a static, malloc-free C controller library with SIL and build files")
+    add_design_options(exp)
+    exp.add_argument("--law", choices=("pid", "backstepping"), default="pid")
+    exp.add_argument("--precision", choices=("double", "float"), default="double")
+    exp.add_argument("--rate", default="100", metavar="HZ", help="outer controller rate (Hz), a divisor of 500")
+    exp.add_argument("--out", metavar="DIR", required=True, help="directory to write (must be empty, or --force)")
+    exp.add_argument("--force", action="store_true", help="replace a non-empty DIR")
+    exp.set_defaults(run=_cmd_export_c)
     return parser
 
 

@@ -155,7 +155,8 @@ def _reference_rows(setpoints):
 
 def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
              drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, compiled=True,
-             chunk=0.1, track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate"):
+             chunk=0.1, track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate",
+             backend="python"):
     """Fly a scenario as in the paper, from the ground, driven by the flight-mode machine.
 
     Parameters
@@ -184,6 +185,10 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         Interval at which the flight-mode machine is consulted (s).
     track_start : float
         When the Track command is sent (s).
+    backend : {"python", "c"}
+        "python": the CasADi loop (compiled when possible). "c": the exported C
+        controller and vehicle model (``quadsym.c_backend``), as firmware would run
+        it; it has no noise or packet-loss model and logs no integrator.
 
     Returns
     -------
@@ -194,6 +199,15 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     from .trajectories import scenario_trajectory
 
     cfg = LoopConfig(design, controller, rate, inner_rate, mixer, motor_lag, tilt_limit, reference_jumps)
+    if backend not in ("python", "c"):
+        raise ParameterError("backend", backend, "'python' or 'c'")
+    if backend == "c" and (noise_std > 0 or drop_rate > 0):
+        raise ParameterError("backend", backend, "'python' when noise or packet loss is simulated")
+    c_controller = None
+    if backend == "c":
+        from .c_backend import CController
+
+        c_controller = CController(cfg)
     trajectory = scenario_trajectory(scenario)
     path = trajectory.duration if math.isfinite(trajectory.duration) else 10.0
     land_at = track_start + path + 3.0  # hover 3 s after the path, then land (Fig. 7)
@@ -245,8 +259,16 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
             s[19:22] = -e0 / lam if controller == "pid" else 0.0
             s[28:31] = refs[0, 0:3]
             rows_int.append(s[19:22].copy())
+            if c_controller is not None:
+                c_controller.reset(s[:STATE_SIZE], refs[0, 0:3])
         start = time.perf_counter()
-        states, commands = run_loop(cfg, s, refs, noise[k:k + n], dropped[k:k + n], motors, compiled)
+        if c_controller is None:
+            states, commands = run_loop(cfg, s, refs, noise[k:k + n], dropped[k:k + n], motors, compiled)
+        else:
+            plant = c_controller.run(s[:STATE_SIZE], refs, motors)
+            states = np.full((n, LOOP_STATE_SIZE), np.nan)
+            states[:, :STATE_SIZE] = plant
+            commands = np.full((n, COMMAND_SIZE), np.nan)
         wall += time.perf_counter() - start
         s = states[-1].copy()
         rows_t.extend(times + period)
