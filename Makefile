@@ -1,6 +1,7 @@
 # Two commands do all the set-up on a fresh machine:
 #   make demo   - install into .venv, regenerate and verify the default design's gains, certify it,
-#                 fly the paper's scenarios in simulation, write out/report.md
+#                 fly the paper's scenarios in simulation, export the C controller, compile it and
+#                 fly it in the loop (SIL), write out/report.md
 #   make test   - install into .venv and run the whole test suite
 PYTHON ?= python3
 VENV   := .venv
@@ -24,6 +25,9 @@ demo: $(STAMP)
 	$(BIN)/python -m quadsym.derivations.errata --check
 	$(BIN)/quadsym verify --out $(OUT)/certificate --force
 	$(BIN)/python -m quadsym.experiments --out $(OUT)/paper --force > /dev/null
+	$(BIN)/quadsym export-c --out $(OUT)/controller --force > /dev/null
+	$(MAKE) -s -C $(OUT)/controller
+	cd $(OUT)/controller && ./quadsym_sil reference_figure8.csv sil_figure8.csv
 	$(BIN)/python -m quadsym.report --out $(OUT)
 	@echo "report: $(OUT)/report.md"
 
@@ -32,6 +36,7 @@ test: $(STAMP)
 	$(BIN)/pytest
 
 bench: $(STAMP)
+	$(BIN)/python benchmarks/bench_c_step.py
 	$(BIN)/python benchmarks/bench_gains_startup.py
 	$(BIN)/python benchmarks/bench_simulation.py
 	$(BIN)/python benchmarks/bench_lyapunov.py

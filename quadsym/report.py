@@ -66,6 +66,7 @@ def write_report(gains, out):
         "",
         *_certificate_section(out),
         *_experiments_section(out),
+        *_export_section(gains, out),
         "## Errata",
         "",
         "Where the implementation departs from the printed paper: [ERRATA.md](../ERRATA.md).",
@@ -74,6 +75,38 @@ def write_report(gains, out):
     path = out / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _export_section(gains, out):
+    """The exported C controller and its SIL flight compared with the Python simulation."""
+    import numpy as np
+
+    directory = out / "controller"
+    flight = directory / "sil_figure8.csv"
+    if not flight.exists():
+        return []
+    from .closed_loop import LoopConfig
+    from .plant import hover_state
+    from .simulation import initial_loop_state, run_loop
+
+    refs = np.loadtxt(directory / "reference_figure8.csv", delimiter=",", skiprows=1)
+    sil = np.loadtxt(flight, delimiter=",", skiprows=1)
+    cfg = LoopConfig(gains.design, "pid")
+    x0 = hover_state(gains.design.vehicle, tuple(refs[0, 0:3]))
+    states, _ = run_loop(cfg, initial_loop_state(cfg, x0, np.zeros(3)), refs)
+    difference = float(np.max(np.abs(sil[:, 1:] - states[:, :16])))
+    files = sorted(p.name for p in directory.iterdir() if p.suffix in (".c", ".h", ".md", ".txt") or p.name == "Makefile")
+    return [
+        "## Exported C controller",
+        "",
+        "`quadsym export-c` wrote a static, malloc-free C99 library (PID law, double precision) with its",
+        "SIL executable; `make` built it with `-std=c99 -Wall -Wextra -Wpedantic -Werror` and the SIL flew the",
+        f"figure-8: its trajectory differs from the Python simulation by at most {difference:.3g} (SI units).",
+        "",
+        "Files: " + ", ".join(f"[{name}](controller/{name})" for name in files) + ".",
+        f"SIL flight: [sil_figure8.csv](controller/sil_figure8.csv).",
+        "",
+    ]
 
 
 def _certificate_section(out):

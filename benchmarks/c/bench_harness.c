@@ -4,11 +4,15 @@
  *
  * usage: bench_harness PASSES REPEATS prm0 ... prm24
  *   prm: the outer parameter vector (quadsym.codegen_functions.outer_vector), OUTER_LAYOUT order.
+ *        bench_harness sil REFERENCE.csv REPEATS
+ *   the export's quadsym_sil_run over the whole reference, in process (no CSV I/O, no process start-up):
+ *   median wall time and real-time factor.
  * Build: cc -O2 -std=c99 -Wall -Wextra -Wpedantic -Werror -I EXPORT bench_harness.c handwritten_backstepping.c
- *        EXPORT/quadsym_generated.c -lm
+ *        EXPORT/quadsym_generated.c EXPORT/quadsym_controller.c EXPORT/quadsym_sil.c -lm
  *
  * N varied inputs are made once (deterministic LCG). First every implementation is checked against the
- * generated code on every input (each output within 1e-12 relative to max(|a|, |b|, 1); exit 1 if not).
+ * generated code on every input, and on a second set with 4x wider ranges that reaches the f_z floor and the
+ * thrust clip (each output within 1e-12 relative to max(|a|, |b|, 1); exit 1 if not).
  * Then REPEATS times, alternating the order, each implementation runs PASSES passes over the N inputs;
  * the median ns/step is printed, and a last line "RESULT key=value ..." for benchmarks/bench_c_step.py.
  */
@@ -19,6 +23,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "quadsym_controller.h"
 #include "quadsym_generated.h"
 
 #define N_INPUTS 4096
@@ -43,16 +48,20 @@ static double uniform(double half_width) { /* in [-half_width, half_width) */
     return half_width * (2.0 * (double)(lcg_state >> 11) / 9007199254740992.0 - 1.0);
 }
 
-static void make_inputs(void) {
+/* the benchmark's inputs (spread 1): positions within +-2 m of the reference, velocities +-1 m/s,
+ * accelerations +-3 m/s^2, integ +-0.5 m s; every 8th input disarmed. spread > 1 widens every range
+ * (used only by the check, so that the f_z floor and the thrust clip are exercised too). */
+static void make_inputs(double spread) {
     int i, k;
+    lcg_state = 0x2545F4914F6CDD1DULL;
     for (i = 0; i < N_INPUTS; ++i) {
         for (k = 0; k < 3; ++k) {
             ref[i][k] = uniform(1.0) + (k == 2 ? 1.0 : 0.0);
-            ref[i][3 + k] = uniform(1.0);
-            ref[i][6 + k] = uniform(3.0);
-            meas[i][k] = ref[i][k] + uniform(2.0);
-            meas[i][3 + k] = uniform(1.0);
-            integ[i][k] = uniform(0.5);
+            ref[i][3 + k] = uniform(spread * 1.0);
+            ref[i][6 + k] = uniform(spread * 3.0);
+            meas[i][k] = ref[i][k] + uniform(spread * 2.0);
+            meas[i][3 + k] = uniform(spread * 1.0);
+            integ[i][k] = uniform(spread * 0.5);
             prev_ref[i][k] = ref[i][k] - 0.01 * ref[i][3 + k];
         }
         armed[i] = (i % 8 == 7) ? 0.0 : 1.0;
@@ -134,7 +143,7 @@ static int differs(double a, double b) {
 }
 
 /* every output of every input against the generated code; counts of the limit branches taken */
-static int check(void) {
+static int check(const char *label) {
     static const char *names[9] = {"phi_d", "theta_d", "psi_d", "mu_d", "w_d_dot", "rho_x", "rho_y", "rho_z",
                                    "status"};
     int i, k, v, bad = 0, bits[4] = {0, 0, 0, 0};
@@ -160,11 +169,11 @@ static int check(void) {
         }
         for (k = 0; k < 4; ++k) bits[k] += ((int)(gen[8] + 0.5) >> k) & 1;
     }
-    printf("check: %d inputs, generated vs hand-written within %g relative: %s "
-           "(largest difference %.2e straightforward, %.2e identities)\n",
-           N_INPUTS, TOLERANCE, bad ? "FAILED" : "ok", worst[0], worst[1]);
-    printf("check: branches: tilt x clipped %d, tilt y clipped %d, thrust clipped %d, f_z floored %d, disarmed %d\n",
-           bits[0], bits[1], bits[2], bits[3], N_INPUTS / 8);
+    printf("check (%s): %d inputs, hand-written vs generated within %g relative: %s "
+           "(largest difference %.1e straightforward, %.1e identities)\n",
+           label, N_INPUTS, TOLERANCE, bad ? "FAILED" : "ok", worst[0], worst[1]);
+    printf("check (%s): tilt x clipped %d, tilt y clipped %d, thrust clipped %d, f_z floored %d, disarmed %d\n",
+           label, bits[0], bits[1], bits[2], bits[3], N_INPUTS / 8);
     return bad;
 }
 
@@ -176,6 +185,78 @@ static int compare_doubles(const void *a, const void *b) {
 static double median(double *v, int n) {
     qsort(v, (size_t)n, sizeof *v, compare_doubles);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+#define SIL_MAX_ROWS 20000
+#define SIL_OMEGA_H_INDEX 13 /* omega_h in INNER_LAYOUT */
+#define SIL_PERIOD_INDEX 24  /* period in OUTER_LAYOUT */
+
+static double sil_refs[9 * SIL_MAX_ROWS], sil_states[QUADSYM_STATE_SIZE * SIL_MAX_ROWS];
+static quadsym_controller_t sil_ctrl;
+
+/* The export's SIL flight, in process: start as sil_main.c does (hovering at the first reference point),
+ * then quadsym_sil_run over every row. */
+static int sil_benchmark(const char *path, int repeats) {
+    static double walls[MAX_REPEATS];
+    char line[1024];
+    int rows = 0, j, rep;
+    FILE *in = fopen(path, "r");
+    if (!in) {
+        fprintf(stderr, "bench_harness: cannot open %s\n", path);
+        return 2;
+    }
+    while (rows < SIL_MAX_ROWS && fgets(line, sizeof line, in)) {
+        double v[9];
+        if (sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6],
+                   &v[7], &v[8]) != 9) {
+            continue;
+        }
+        for (j = 0; j < 9; ++j) sil_refs[9 * rows + j] = v[j];
+        ++rows;
+    }
+    fclose(in);
+    if (rows == 0) {
+        fprintf(stderr, "bench_harness: no reference rows in %s\n", path);
+        return 2;
+    }
+    for (rep = 0; rep <= repeats; ++rep) { /* rep 0: warm-up */
+        quadsym_state_t state;
+        quadsym_setpoint_t setpoint;
+        double x[QUADSYM_STATE_SIZE], start;
+        uint32_t flags;
+        if (quadsym_init(&sil_ctrl, NULL) != 0) {
+            fprintf(stderr, "bench_harness: invalid default parameters\n");
+            return 1;
+        }
+        memset(x, 0, sizeof x);
+        memset(&state, 0, sizeof state);
+        memset(&setpoint, 0, sizeof setpoint);
+        for (j = 0; j < 3; ++j) state.position[j] = setpoint.position[j] = x[j] = sil_refs[j];
+        for (j = 12; j < 16; ++j) x[j] = sil_ctrl.params.inner[SIL_OMEGA_H_INDEX];
+        quadsym_reset(&sil_ctrl, &state, &setpoint);
+        start = now_seconds();
+        flags = quadsym_sil_run(&sil_ctrl, x, sil_refs, NULL, rows, sil_states);
+        start = now_seconds() - start;
+        if (flags & ~(uint32_t)0xFu) { /* anything but the limit bits */
+            fprintf(stderr, "bench_harness: quadsym_sil_run status 0x%x\n", (unsigned)flags);
+            return 1;
+        }
+        for (j = 0; j < QUADSYM_STATE_SIZE; ++j) {
+            if (!isfinite(x[j])) {
+                fprintf(stderr, "bench_harness: SIL state not finite\n");
+                return 1;
+            }
+        }
+        if (rep > 0) walls[rep - 1] = start;
+    }
+    sink = sil_states[QUADSYM_STATE_SIZE * rows - 1];
+    {
+        double wall = median(walls, repeats), sim = rows * sil_ctrl.params.outer[SIL_PERIOD_INDEX];
+        printf("SIL in process: quadsym_sil_run, %d outer steps (%.2f s simulated): median %.3f ms over %d runs, "
+               "real-time factor %.0f\n", rows, sim, 1e3 * wall, repeats, sim / wall);
+        printf("RESULT sil_wall_s=%.6e sil_sim_s=%.6f sil_rtf=%.3f\n", wall, sim, sim / wall);
+    }
+    return 0;
 }
 
 typedef double (*pass_fn)(void);
@@ -199,8 +280,17 @@ int main(int argc, char **argv) {
     double med[N_IMPL], lo[N_IMPL], hi[N_IMPL];
     int passes, repeats, k, j, rep;
     char *end;
+    if (argc == 4 && strcmp(argv[1], "sil") == 0) {
+        repeats = atoi(argv[3]);
+        if (repeats < 1 || repeats > MAX_REPEATS) {
+            fprintf(stderr, "bench_harness: 1 <= REPEATS <= %d\n", MAX_REPEATS);
+            return 2;
+        }
+        return sil_benchmark(argv[2], repeats);
+    }
     if (argc != 3 + N_PRM) {
-        fprintf(stderr, "usage: %s PASSES REPEATS prm0 ... prm%d\n", argv[0], N_PRM - 1);
+        fprintf(stderr, "usage: %s PASSES REPEATS prm0 ... prm%d\n       %s sil REFERENCE.csv REPEATS\n", argv[0],
+                N_PRM - 1, argv[0]);
         return 2;
     }
     passes = atoi(argv[1]);
@@ -216,8 +306,10 @@ int main(int argc, char **argv) {
             return 2;
         }
     }
-    make_inputs();
-    if (check() != 0) return 1;
+    make_inputs(4.0);
+    if (check("4x wider ranges") != 0) return 1;
+    make_inputs(1.0); /* the benchmark's inputs */
+    if (check("benchmark inputs") != 0) return 1;
     for (k = 0; k < N_IMPL; ++k) sink = fns[k](); /* warm up */
     for (rep = 0; rep < repeats; ++rep) {
         for (j = 0; j < N_IMPL; ++j) {

@@ -12,6 +12,8 @@
  * trigonometric calls as printed (cos psi_d, sin psi_d, two atan2, cos theta_d, cos phi_d), psi_d a
  * run-time input (the benchmark passes 0). handwritten_step_identities is the same law written with
  * psi_d = 0 and cos(atan x) = 1/sqrt(1 + x^2), i.e. without any sin/cos, for reference.
+ * The shared pieces are static inline (both steps compile to one function each, no helper calls);
+ * the clips are plain comparisons, as one writes them by hand.
  */
 #include <math.h>
 
@@ -24,8 +26,8 @@ enum { P_M = 0, P_G = 1, P_LAM = 2, P_KR = 5, P_KI = 8, P_FZ_MIN = 20, P_TILT = 
        P_THRUST_MAX = 23, P_PERIOD = 24 };
 
 /* (8), (9), (11): sliding variable r = e_dot + lam e and desired force F_d */
-static void desired_force(const double meas[6], const double ref[9], const double integ[3], const double prm[25],
-                          double r[3], double f[3]) {
+static inline void desired_force(const double meas[6], const double ref[9], const double integ[3],
+                                 const double prm[25], double r[3], double f[3]) {
     const double m = prm[P_M], g = prm[P_G];
     int k;
     for (k = 0; k < 3; ++k) {
@@ -39,9 +41,10 @@ static void desired_force(const double meas[6], const double ref[9], const doubl
 }
 
 /* tilt clip with per-axis integrator hold, thrust clip with z hold and the w_d_dot shift, integrator update */
-static void limits_and_integrator(double phi_d, double theta_d, double psi_d, double mu_d, double w_d_dot,
-                                  int fz_floor, const double r[3], const double integ[3], double armed,
-                                  const double prm[25], double cmd[5], double integ_next[3], double *status) {
+static inline void limits_and_integrator(double phi_d, double theta_d, double psi_d, double mu_d, double w_d_dot,
+                                         int fz_floor, const double r[3], const double integ[3], double armed,
+                                         const double prm[25], double cmd[5], double integ_next[3],
+                                         double *status) {
     const double tilt = prm[P_TILT], m = prm[P_M];
     const double hold_x = fabs(theta_d) <= tilt ? 1.0 : 0.0; /* psi_d = 0: theta_d drives x */
     const double hold_y = fabs(phi_d) <= tilt ? 1.0 : 0.0;   /* phi_d drives y */
