@@ -62,6 +62,31 @@ def _mark_unused_parameters(source):
     return "".join(out)
 
 
+_MINMAX_HELPER = re.compile(
+    r"^casadi_real casadi_(?P<name>fmax|fmin)\(casadi_real x, casadi_real y\) \{\n.*?^\}\n",
+    re.MULTILINE | re.DOTALL)
+
+
+def _inline_min_max(source):
+    """Replace CasADi's ``casadi_fmax``/``casadi_fmin`` helpers by inlinable comparisons.
+
+    CasADi's C99 branch calls libm ``fmax``/``fmin``, which GCC does not inline
+    without ``-ffinite-math-only``: a real function call for every saturation
+    (about 7 per backstepping step; ``benchmarks/bench_c_step.py``). The
+    replacement keeps the C99 semantics of ``fmax``/``fmin``, a NaN argument
+    yields the other argument, so results are bit-identical (the sign of a zero
+    result, which C99 leaves unspecified, may differ). The helpers also become
+    ``static``: no extra symbols leave the object file.
+    """
+    def helper(match):
+        op = ">" if match.group("name") == "fmax" else "<"
+        return (f"static casadi_real casadi_{match.group('name')}(casadi_real x, casadi_real y) {{\n"
+                f"  /* C99 {match.group('name')} semantics: a NaN argument yields the other one */\n"
+                f"  return (x {op} y || y != y) ? x : y;\n"
+                "}\n")
+    return _MINMAX_HELPER.sub(helper, source)
+
+
 def single_precision(source):
     """Make generated C real single precision: float math functions and float literals.
 
@@ -93,7 +118,7 @@ def generate_sources(cfg, precision="double"):
         c_text = Path(tmp, "quadsym_generated.c").read_text()
         h_text = Path(tmp, "quadsym_generated.h").read_text()
     include = '#include "quadsym_config.h"\n'
-    c_text = include + _mark_unused_parameters(c_text)
+    c_text = include + _inline_min_max(_mark_unused_parameters(c_text))
     h_text = include + h_text
     if precision == "float":
         c_text = single_precision(c_text)

@@ -78,6 +78,41 @@ def test_float_build_uses_single_precision_math(exports):
         assert "e-01F" in text or "e+00F" in text  # float literals
 
 
+MINMAX_CHECK = r"""
+#include <math.h>
+#include <stdio.h>
+#include "quadsym_generated.c"
+int main(void) {
+  const casadi_real v[] = {-INFINITY, -1.5, -0.0, 0.0, 1e-30, 2.0, INFINITY, NAN, -NAN};
+  const int n = (int)(sizeof v / sizeof v[0]);
+  int bad = 0, i, j;
+  for (i = 0; i < n; ++i) for (j = 0; j < n; ++j) {
+    casadi_real got[2], want[2];
+    int k;
+    got[0] = casadi_fmax(v[i], v[j]); want[0] = FMAX(v[i], v[j]);
+    got[1] = casadi_fmin(v[i], v[j]); want[1] = FMIN(v[i], v[j]);
+    for (k = 0; k < 2; ++k)  /* equal, or both NaN (== also accepts +0 for -0: C99 leaves that sign open) */
+      if (!(got[k] == want[k] || (isnan(got[k]) && isnan(want[k])))) { printf("%d %d %d\\n", i, j, k); ++bad; }
+  }
+  return bad != 0;
+}
+"""
+
+
+@pytest.mark.parametrize("precision", ["double", "float"])
+def test_inlined_min_max_keep_c99_semantics(exports, tmp_path, precision):
+    """The generated helpers replace libm fmax/fmin (a call each) and must agree with them, NaN included."""
+    directory = exports[("backstepping", precision)]
+    text = (directory / "quadsym_generated.c").read_text()
+    assert "static casadi_real casadi_fmax" in text and "fmax(x, y)" not in text and "fmaxf(x, y)" not in text
+    source = tmp_path / "minmax.c"
+    suffix = "f" if precision == "float" else ""
+    source.write_text(MINMAX_CHECK.replace("FMAX", "fmax" + suffix).replace("FMIN", "fmin" + suffix))
+    _run(["cc", "-std=c99", "-O2", "-Wall", "-Wextra", "-Wno-unused-function", "-I", str(directory), str(source),
+          "-lm", "-o", str(tmp_path / "minmax")], tmp_path)
+    _run([str(tmp_path / "minmax")], tmp_path)
+
+
 @pytest.mark.parametrize("law", ["pid", "backstepping"])
 def test_compiled_functions_match_symbolic(exports, tmp_path, law):
     """The generated C, compiled and loaded back with casadi.external, equals the SX Functions to 1e-12."""
