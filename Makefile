@@ -1,6 +1,6 @@
 # Two commands do all the set-up on a fresh machine:
 #   make demo   - install into .venv, regenerate and verify the default design's gains, certify it,
-#                 fly the paper's scenarios in simulation, export the C controller, compile it and
+#                 fly the paper's scenarios and the fault cases in simulation, export the C controller, compile it and
 #                 fly it in the loop (SIL), write out/report.md
 #   make test   - install into .venv and run the whole test suite
 PYTHON ?= python3
@@ -25,6 +25,7 @@ demo: $(STAMP)
 	$(BIN)/python -m quadsym.derivations.errata --check
 	$(BIN)/quadsym verify --out $(OUT)/certificate --force
 	$(BIN)/python -m quadsym.experiments --out $(OUT)/paper --force > /dev/null
+	$(BIN)/python -m quadsym.fault_cases --out $(OUT)/faults --force > /dev/null
 	$(BIN)/quadsym export-c --out $(OUT)/controller --force > /dev/null
 	$(MAKE) -s -C $(OUT)/controller
 	cd $(OUT)/controller && ./quadsym_sil reference_figure8.csv sil_figure8.csv

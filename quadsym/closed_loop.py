@@ -20,8 +20,11 @@ removes jump/lambda from sigma, the same re-initialisation as at start-up,
 and stays equal to the backstepping law to O(T^2); ``"ignore"`` is the PID
 as printed, integrating e and nothing else.
 Per-period inputs: reference (9: xi_d, xi_dot_d, xi_ddot_d), measurement
-noise (6), packet dropped (1), motors on (1). Per-period output: the held
-commands (5: phi_d, theta_d, psi_d, mu_d, w_d_dot).
+noise (6), packet dropped (1: 0 arrived, 1 lost, 2 position link down),
+motors on (1), external force (3, N). Per-period output: the held
+commands (5: phi_d, theta_d, psi_d, mu_d, w_d_dot). The plant is the
+design's vehicle with the config's faults (``quadsym.faults``); the laws
+only ever see the design.
 """
 
 import math
@@ -75,10 +78,15 @@ class LoopConfig:
         Assumption 3 for the PID (Sec. 6). While a command is clipped the
         outer integrator of that axis holds (conditional integration, so it
         does not wind up). None: no limit.
+    faults : Faults, optional
+        What the simulated vehicle has that the design does not know
+        (``quadsym.faults``): the plant is built with them, the controller
+        never. Default none.
     """
 
     def __init__(self, design, controller="pid", rate=100.0, inner_rate=500.0, mixer="exact", motor_lag=True,
-                 tilt_limit=math.pi / 6, reference_jumps="compensate"):
+                 tilt_limit=math.pi / 6, reference_jumps="compensate", faults=None):
+        from .faults import NO_FAULTS, Faults
         from .params import _positive
 
         if controller not in ("pid", "backstepping"):
@@ -111,10 +119,19 @@ class LoopConfig:
         if reference_jumps not in ("compensate", "ignore"):
             raise ParameterError("reference_jumps", reference_jumps, "'compensate' or 'ignore'")
         self.reference_jumps = reference_jumps
+        faults = NO_FAULTS if faults is None else faults
+        if not isinstance(faults, Faults):
+            raise ParameterError("faults", faults, "a quadsym.faults.Faults or None")
+        self.faults = faults
+
+    @property
+    def plant_vehicle(self):
+        """The simulated vehicle: the design's, with the mass fault if any."""
+        return self.faults.plant_vehicle(self.design.vehicle)
 
     def _key(self):
         return (self.design, self.controller, self.rate, self.inner_rate, self.mixer, self.motor_lag, self.tilt_limit,
-                self.reference_jumps)
+                self.reference_jumps, self.faults)
 
     def __hash__(self):
         return hash(self._key())
@@ -125,7 +142,8 @@ class LoopConfig:
     def __repr__(self):
         return (f"LoopConfig({self.design.name}, {self.controller}, rate={self.rate:g} Hz, "
                 f"inner={self.inner_rate:g} Hz, mixer={self.mixer}, motor_lag={self.motor_lag}, "
-                f"tilt_limit={self.tilt_limit}, reference_jumps={self.reference_jumps})")
+                f"tilt_limit={self.tilt_limit}, reference_jumps={self.reference_jumps}"
+                + (f", faults={self.faults}" if self.faults.any else "") + ")")
 
 
 def inner_parameters(cfg):
@@ -289,7 +307,7 @@ def inner_update(cfg, x, att, cmd, params=None, active=1):
 
 @lru_cache(maxsize=None)
 def outer_period_function(cfg):
-    """CasADi Function ``(s, ref, noise, dropped, motors_on) -> (s_next, command)`` for one outer period.
+    """CasADi Function ``(s, ref, noise, dropped, motors_on, force) -> (s_next, command)`` for one outer period.
 
     Parameters
     ----------
@@ -298,6 +316,12 @@ def outer_period_function(cfg):
     Returns
     -------
     casadi.Function
+        Inputs: loop state (31), reference (9), measurement noise (6: m, m/s),
+        ``dropped`` (0: the packet arrived; 1: it was lost, the last position
+        and velocity are reused; 2: the position link is down, altitude and
+        velocity come from the vehicle's own sensors and x, y are dead-reckoned
+        from the last estimate, see ``quadsym.faults``), motors on (0/1) and an external force on the
+        body held over the period (3, N, Earth frame).
     """
     import casadi as ca
 
@@ -306,13 +330,19 @@ def outer_period_function(cfg):
     noise = ca.SX.sym("noise", 6)
     dropped = ca.SX.sym("dropped")
     motors_on = ca.SX.sym("motors_on")
+    force = ca.SX.sym("force", 3)
     x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
-    measured = ca.if_else(dropped > 0.5, last, x[0:6] + noise)
+    fresh = x[0:6] + noise
+    # link down: dead-reckon x, y from the last estimate with the onboard velocity (trapezoidal rule)
+    period = 1.0 / cfg.rate
+    onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
+    measured = ca.if_else(dropped > 1.5, onboard, ca.if_else(dropped > 0.5, last, fresh))
     cmd, integ_next, _ = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
-    step = plant_step(cfg.design.vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag)
+    step = plant_step(cfg.plant_vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag, cfg.faults.rotor_efficiency,
+                      external_force=True)
     for _ in range(cfg.inner_steps):
         omega_cmd, att = inner_update(cfg, x, att, cmd, active=motors_on)
-        x = step(x, motors_on * omega_cmd)
+        x = step(x, motors_on * omega_cmd, force)
     s_next = ca.vertcat(x, att, integ_next, measured, ref[0:3])
-    return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on], [s_next, cmd],
-                       ["s", "ref", "noise", "dropped", "motors_on"], ["s_next", "command"], {"cse": True})
+    return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on, force], [s_next, cmd],
+                       ["s", "ref", "noise", "dropped", "motors_on", "force"], ["s_next", "command"], {"cse": True})

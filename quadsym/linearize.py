@@ -17,7 +17,24 @@ __all__ = ["hover_equilibrium", "linearized_loop", "reference_phasor", "steady_e
 
 
 def hover_equilibrium(cfg, point=(0.0, 0.0, 0.75)):
-    """Loop state and reference at which the loop hovers at ``point`` (m): a fixed point of F."""
+    """Loop state and reference at which the loop hovers at ``point`` (m): a fixed point of F.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The closed loop (design, law, rates, mixer, limits).
+    point : sequence of 3 floats, optional
+        Hover position (m). Default (0, 0, 0.75).
+
+    Returns
+    -------
+    s : numpy.ndarray, shape (31,)
+        Loop state: the plant hovering at ``point`` (rotors at Omega_h),
+        zero integrators, last measurement = hover position and zero
+        velocity, previous reference = ``point``.
+    ref : numpy.ndarray, shape (9,)
+        Reference: position ``point`` (m), zero velocity and acceleration.
+    """
     x = hover_state(cfg.design.vehicle, point)
     s = np.zeros(LOOP_STATE_SIZE)
     s[:16] = x
@@ -31,6 +48,13 @@ def hover_equilibrium(cfg, point=(0.0, 0.0, 0.75)):
 def linearized_loop(cfg, point=(0.0, 0.0, 0.75)):
     """A = dF/ds and B = dF/dref at hover (motors on, no noise, no drop).
 
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The closed loop (design, law, rates, mixer, limits).
+    point : sequence of 3 floats, optional
+        Hover position (m). Default (0, 0, 0.75).
+
     Returns
     -------
     (A, B, s_eq, ref_eq)
@@ -41,7 +65,7 @@ def linearized_loop(cfg, point=(0.0, 0.0, 0.75)):
     fn = outer_period_function(cfg)
     s = ca.SX.sym("s", LOOP_STATE_SIZE)
     ref = ca.SX.sym("ref", REFERENCE_SIZE)
-    s_next, _ = fn(s, ref, ca.SX.zeros(6), 0, 1)
+    s_next, _ = fn(s, ref, ca.SX.zeros(6), 0, 1, ca.SX.zeros(3))
     jac = ca.Function("quadsym_loop_jacobian", [s, ref], [ca.jacobian(s_next, s), ca.jacobian(s_next, ref)])
     s_eq, ref_eq = hover_equilibrium(cfg, point)
     a, b = jac(s_eq, ref_eq)
@@ -53,6 +77,18 @@ def reference_phasor(amplitudes, omega):
 
     ``amplitudes`` are complex numbers X_k with xi_d,k(t) = Re(X_k exp(j omega t));
     velocity and acceleration follow as j omega X and -omega^2 X.
+
+    Parameters
+    ----------
+    amplitudes : sequence of 3 complex
+        Position phasors X of x, y, z (m).
+    omega : float
+        Angular frequency (rad/s).
+
+    Returns
+    -------
+    numpy.ndarray, shape (9,), complex
+        Phasors of position (m), velocity (m/s) and acceleration (m/s^2).
     """
     x = np.asarray(amplitudes, dtype=complex)
     return np.concatenate([x, 1j * omega * x, -(omega**2) * x])
@@ -63,6 +99,17 @@ def steady_error_amplitude(cfg, amplitudes, omega, point=(0.0, 0.0, 0.75)):
 
     Uses python-control's discrete state-space model evaluated at
     z = exp(j omega T).
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The closed loop; T = 1 / ``cfg.rate`` (s).
+    amplitudes : sequence of 3 complex
+        Reference position phasors of x, y, z (m), see :func:`reference_phasor`.
+    omega : float
+        Reference angular frequency (rad/s).
+    point : sequence of 3 floats, optional
+        Hover position the loop is linearised at (m).
 
     Returns
     -------
@@ -92,8 +139,11 @@ def linear_prediction(cfg, references, point=(0.0, 0.0, 0.75)):
     Parameters
     ----------
     cfg : LoopConfig
+        The closed loop, linearised by :func:`linearized_loop`.
     references : (K, 9) array
         As for :func:`quadsym.simulation.run_loop`.
+    point : sequence of 3 floats, optional
+        Hover position the loop is linearised at and starts from (m).
 
     Returns
     -------

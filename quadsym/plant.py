@@ -14,6 +14,7 @@ take-off and landing can be simulated. It never acts above the ground.
 Integration is fixed-step RK4, built symbolically so it can be code-generated.
 """
 
+import math
 from functools import lru_cache
 
 from . import equations as eq
@@ -45,10 +46,26 @@ def hover_state(vehicle, position=(0.0, 0.0, 0.75)):
     return x
 
 
-def plant_rhs(ops, x, omega, vehicle):
-    """Time derivative of the state ``x`` for actual rotor speeds ``omega`` (backend expressions).
+def plant_rhs(ops, x, omega, vehicle, force=None):
+    """Time derivative of the rigid-body state for actual rotor speeds (backend expressions).
 
-    The rotor-speed derivative is not included (see :func:`plant_step`).
+    Parameters
+    ----------
+    ops : Ops
+        The expression backend (``quadsym.backend``).
+    x : vector (12)
+        Position (m), velocity (m/s), Euler angles (rad), body rates (rad/s).
+    omega : vector (4)
+        Rotor speeds (rad/s).
+    vehicle : Vehicle
+    force : vector (3), optional
+        External force on the body (N, Earth frame), e.g. a gust. Default none.
+
+    Returns
+    -------
+    vector (12)
+        The time derivative of ``x``; the rotor-speed derivative is not
+        included (see :func:`plant_step`).
     """
     import math
 
@@ -58,6 +75,8 @@ def plant_rhs(ops, x, omega, vehicle):
     w = x[9:12]
     mu, tau = rotor_wrench(ops, omega, v.arm_length, v.thrust_factor, v.drag_factor)
     acc = eq.earth_translational_dynamics(ops, eta, mu, v.mass, v.gravity)  # (5), (6)
+    if force is not None:
+        acc = acc + ops.column([force[0] / v.mass, force[1] / v.mass, force[2] / v.mass])
     eta_dot = eq.euler_rate_matrix_inverse(ops, eta[0], eta[1]) @ w  # (1)
     w_dot = eq.rotational_dynamics(ops, w, tau, v.inertia)  # (2)
     # ground: acts only below z = 0
@@ -73,20 +92,23 @@ def plant_rhs(ops, x, omega, vehicle):
 
 
 @lru_cache(maxsize=None)
-def _plant_step(vehicle, dt, motor_lag):
+def _plant_step(vehicle, dt, motor_lag, rotor_efficiency, external_force):
     import casadi as ca
 
     ops = casadi_ops()
     x = ca.SX.sym("x", STATE_SIZE)
     cmd = ca.SX.sym("omega_cmd", 4)
+    force = ca.SX.sym("force", 3) if external_force else None
     v = vehicle
     target = ca.fmin(ca.fmax(cmd, 0), v.max_rotor_speed)
     tau_m = v.motor_time_constant if motor_lag else 0.0
+    # a rotor at efficiency e makes e t Omega^2 and e d Omega^2: the wrench of speed sqrt(e) Omega
+    lift = ca.DM([math.sqrt(e) for e in rotor_efficiency])
 
     def f(state):
         body = state[0:12]
         omega = state[12:16]
-        rigid = plant_rhs(ops, body, omega, v)
+        rigid = plant_rhs(ops, body, omega * lift if rotor_efficiency != (1.0,) * 4 else omega, v, force)
         omega_dot = (target - omega) / tau_m if tau_m > 0 else ca.SX.zeros(4)
         return ca.vertcat(rigid, omega_dot)
 
@@ -96,10 +118,13 @@ def _plant_step(vehicle, dt, motor_lag):
     k3 = f(x0 + dt / 2 * k2)
     k4 = f(x0 + dt * k3)
     x1 = x0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    if external_force:
+        return ca.Function("quadsym_plant_step", [x, cmd, force], [x1], ["x", "omega_cmd", "force"], ["x_next"],
+                           {"cse": True})
     return ca.Function("quadsym_plant_step", [x, cmd], [x1], ["x", "omega_cmd"], ["x_next"], {"cse": True})
 
 
-def plant_step(vehicle, dt, motor_lag=True):
+def plant_step(vehicle, dt, motor_lag=True, rotor_efficiency=(1.0, 1.0, 1.0, 1.0), external_force=False):
     """CasADi Function ``(x, omega_cmd) -> x_next``: one RK4 step of length ``dt`` (s).
 
     Parameters
@@ -109,5 +134,16 @@ def plant_step(vehicle, dt, motor_lag=True):
         Step (s).
     motor_lag : bool, optional
         Use the vehicle's motor time constant (if it has one). Default True.
+    rotor_efficiency : tuple of 4 float, optional
+        Thrust (and drag-torque) fraction of each rotor (-); see ``quadsym.faults``.
+        Default all 1.
+    external_force : bool, optional
+        Add a third input ``force`` (3, N, Earth frame) held over the step:
+        ``(x, omega_cmd, force) -> x_next``. Default False.
+
+    Returns
+    -------
+    casadi.Function
     """
-    return _plant_step(vehicle, float(dt), bool(motor_lag))
+    eff = tuple(float(e) for e in rotor_efficiency)
+    return _plant_step(vehicle, float(dt), bool(motor_lag), eff, bool(external_force))

@@ -67,6 +67,7 @@ def write_report(gains, out):
         *_certificate_section(out),
         *_experiments_section(out),
         *_export_section(gains, out),
+        *_faults_section(out),
         "## Errata",
         "",
         "Where the implementation departs from the printed paper: [ERRATA.md](../ERRATA.md).",
@@ -150,6 +151,26 @@ def _experiments_section(out):
     if figure8.exists():
         lines += ["", "![figure-8, PID](paper/figure8_pid_path3d.png)", "![square, PID](paper/square_pid_path3d.png)"]
     return lines + [""]
+
+
+def _faults_section(out):
+    """The fault cases, if ``python -m quadsym.fault_cases`` wrote them under out/faults."""
+    record = out / "faults" / "faults.json"
+    if not record.exists():
+        return []
+    cases = json.loads(record.read_text())
+    failed = [c["title"] for c in cases.values() if not c["passed"]]
+    lines = ["## Faults", "",
+             "The figure-8 mission flown with one thing wrong each time, next to the nominal flight. Each",
+             "promise comes from a closed form or a physical law (`quadsym.fault_cases`, checked by",
+             "`tests/test_faults.py`): " + ("all hold." if not failed else f"**failing: {'; '.join(failed)}**."), "",
+             "| fault | Err% (nominal) | promise | measured | result |", "|---|---|---|---|---|"]
+    for name, c in cases.items():
+        m = c["metrics"]
+        lines.append(f"| [{c['title']}](faults/{name}.png) | {m['err_percent']:.2f} ({m['nominal_err_percent']:.2f}) "
+                     f"| {c['bound']} | {c['measured']} | {'pass' if c['passed'] else 'FAIL'} |")
+    lines += [""] + [f"![{c['title']}](faults/{name}.png)" for name, c in cases.items()] + [""]
+    return lines
 
 
 def main(argv=None):

@@ -61,7 +61,7 @@ def initial_loop_state(cfg, plant_state, integrator):
     return s
 
 
-def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, compiled=True):
+def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, compiled=True, force=None):
     """Iterate the closed loop for ``K = len(references)`` outer periods.
 
     Parameters
@@ -73,12 +73,16 @@ def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, comp
         xi_d, xi_dot_d, xi_ddot_d at the start of each period (m, m/s, m/s^2).
     noise : (K, 6) array, optional
         Measurement noise added to position and velocity (m, m/s). Default 0.
-    dropped : (K,) array of 0/1, optional
-        1 where the period's position packet is lost (the last one is reused).
+    dropped : (K,) array of 0/1/2, optional
+        1 where the period's position packet is lost (the last one is reused),
+        2 where the position link is down (altitude and velocity from the
+        vehicle's own sensors, x and y dead-reckoned). Default 0.
     motors_on : (K,) array of 0/1, optional
         Default 1.
     compiled : bool
         Compile to C (cached) when a compiler is available.
+    force : (K, 3) array, optional
+        External force on the body during each period (N, Earth frame). Default 0.
 
     Returns
     -------
@@ -94,10 +98,11 @@ def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, comp
     noise = np.zeros((k, 6)) if noise is None else np.ascontiguousarray(noise, dtype=float)
     dropped = np.zeros(k) if dropped is None else np.ascontiguousarray(dropped, dtype=float)
     motors_on = np.ones(k) if motors_on is None else np.ascontiguousarray(motors_on, dtype=float)
+    force = np.zeros((k, 3)) if force is None else np.ascontiguousarray(force, dtype=float)
     from .buffers import evaluate
 
     run = _runner(cfg, k, compiled)
-    states, commands = evaluate(run, [s0, references, noise, dropped, motors_on],
+    states, commands = evaluate(run, [s0, references, noise, dropped, motors_on, force],
                                 [(k, LOOP_STATE_SIZE), (k, COMMAND_SIZE)])
     return states, commands
 
@@ -156,7 +161,7 @@ def _reference_rows(setpoints):
 def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
              drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, compiled=True,
              chunk=0.1, track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate",
-             backend="python"):
+             backend="python", faults=None):
     """Fly a scenario as in the paper, from the ground, driven by the flight-mode machine.
 
     Parameters
@@ -188,7 +193,12 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     backend : {"python", "c"}
         "python": the CasADi loop (compiled when possible). "c": the exported C
         controller and vehicle model (``quadsym.c_backend``), as firmware would run
-        it; it has no noise or packet-loss model and logs no integrator.
+        it; it has no noise, packet-loss or fault model and logs no integrator.
+    faults : Faults, optional
+        Mass error, weak rotor, gust, position outage (``quadsym.faults``).
+        During an outage the flight-mode machine gets no fresh position: it
+        hovers where it believes it is after its ``position_timeout``, then
+        lands (``quadsym.fsm``). Default none.
 
     Returns
     -------
@@ -198,11 +208,11 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     from .params import _positive
     from .trajectories import scenario_trajectory
 
-    cfg = LoopConfig(design, controller, rate, inner_rate, mixer, motor_lag, tilt_limit, reference_jumps)
+    cfg = LoopConfig(design, controller, rate, inner_rate, mixer, motor_lag, tilt_limit, reference_jumps, faults)
     if backend not in ("python", "c"):
         raise ParameterError("backend", backend, "'python' or 'c'")
-    if backend == "c" and (noise_std > 0 or drop_rate > 0):
-        raise ParameterError("backend", backend, "'python' when noise or packet loss is simulated")
+    if backend == "c" and (noise_std > 0 or drop_rate > 0 or cfg.faults.any):
+        raise ParameterError("backend", backend, "'python' when noise, packet loss or faults are simulated")
     c_controller = None
     if backend == "c":
         from .c_backend import CController
@@ -226,6 +236,9 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         noise[:, 0:3] = rng.normal(scale=noise_std, size=(total, 3))
         noise[:, 3:6] = rng.normal(scale=noise_std * rate / 10.0, size=(total, 3))
     dropped = (rng.random(total) < drop_rate).astype(float)
+    period_starts = np.arange(total) / rate
+    dropped[cfg.faults.outage(period_starts)] = 2.0
+    force = cfg.faults.force(period_starts + 0.5 / rate)  # held over each period, sampled mid-period
 
     fsm = FlightModeMachine(trajectory=trajectory if scenario != "hover" else scenario_trajectory("hover"))
     v = design.vehicle
@@ -241,13 +254,16 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     k = 0
     while k < total:
         t = k * period
-        position = s[0:3]
+        fresh = dropped[k] == 0.0
+        # what the vehicle believes: the fresh sample, or its last estimate (s[22:25]: the held packet,
+        # or during an outage x, y dead-reckoned and z from the altimeter, as the outer law saw them)
+        position = s[0:3] if fresh else s[22:25].copy()
         if not track_started and t >= track_start - 1e-9 and fsm.mode == FlightMode.HOVER:
             fsm.command(Command.TRACK, t, position)
             track_started = True
         if t >= land_at - 1e-9 and fsm.mode in (FlightMode.HOVER, FlightMode.PATH_TRACK):
             fsm.command(Command.SAFE_LAND, t, position)
-        fsm.update(t, position, True)
+        fsm.update(t, position, bool(fresh))
         n = min(periods_per_chunk, total - k)
         times = t + period * np.arange(n)
         setpoints = [fsm.setpoint(tt) for tt in times]
@@ -263,7 +279,8 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
                 c_controller.reset(s[:STATE_SIZE], refs[0, 0:3])
         start = time.perf_counter()
         if c_controller is None:
-            states, commands = run_loop(cfg, s, refs, noise[k:k + n], dropped[k:k + n], motors, compiled)
+            states, commands = run_loop(cfg, s, refs, noise[k:k + n], dropped[k:k + n], motors, compiled,
+                                        force[k:k + n])
         else:
             plant = c_controller.run(s[:STATE_SIZE], refs, motors)
             states = np.full((n, LOOP_STATE_SIZE), np.nan)
