@@ -211,18 +211,21 @@ void quadsym_reset(quadsym_controller_t *ctrl, const quadsym_state_t *state, con
     int k;
     if (!ctrl || !ctrl->initialized) return;
     for (k = 0; k < 3; ++k) {
+        const int setpoint_ok = setpoint && isfinite(setpoint->position[k]);
+        const int state_ok = state && isfinite(state->position[k]);
         quadsym_real e0 = 0;
-        if (state && setpoint && isfinite(state->position[k]) && isfinite(setpoint->position[k])) {
+        if (setpoint_ok && state_ok) {
             e0 = setpoint->position[k] - state->position[k];
         }
 #ifdef QUADSYM_LAW_PID
         ctrl->integ[k] = -e0 / ctrl->params.outer[P_LAM + k]; /* sigma(0) = -e(0)/lambda */
+        if (!isfinite(ctrl->integ[k])) ctrl->integ[k] = 0;    /* e0 finite but huge: overflow */
 #else
         (void)e0;
         ctrl->integ[k] = 0; /* rho(0) = 0 */
 #endif
-        ctrl->prev_ref[k] = (setpoint && isfinite(setpoint->position[k])) ? setpoint->position[k]
-                            : (state ? state->position[k] : 0);
+        /* memory must stay finite whatever reset is given: else every later step is a BAD_OUTPUT */
+        ctrl->prev_ref[k] = setpoint_ok ? setpoint->position[k] : state_ok ? state->position[k] : 0;
         ctrl->att_int[k] = 0;
     }
     safe_command(ctrl, &ctrl->held);
