@@ -14,7 +14,15 @@ def _vector(prefix):
 
 
 def tracker_symbols():
-    """Symbols of the tracker: per-axis vectors and the positive gains."""
+    """Symbols of the tracker: per-axis vectors and the positive gains.
+
+    Returns
+    -------
+    dict
+        Real 3-vectors (``sympy.Matrix``) ``xi``, ``xi_dot``, ``xi_d``,
+        ``xi_dot_d``, ``xi_ddot_d``, ``rho``, ``force_error``; lists of three
+        positive symbols ``lam``, ``kr``, ``ki``; positive symbols ``m``, ``g``.
+    """
     return {
         "xi": _vector("xi"),
         "xi_dot": _vector("xidot"),
@@ -34,12 +42,17 @@ def tracker_symbols():
 def error_dynamics(s=None):
     """Derive m r_dot from (5), (7), (9), (11) with the force error F~_d = F - F_d.
 
+    Parameters
+    ----------
+    s : dict, optional
+        Symbols as made by :func:`tracker_symbols` (the default).
+
     Returns
     -------
     dict
         ``r`` (9), ``rho`` (its integral), ``force_error``, ``force`` F_d (11),
         ``m_r_dot`` the derived m dr/dt, simplified, and ``closed_form`` =
-        -K_r r - K_i rho - F~_d, the corrected (12).
+        -K_r r - K_i rho - F~_d, the corrected (12); ``symbols`` is ``s``.
     """
     s = s or tracker_symbols()
     ops = sympy_ops()
@@ -63,6 +76,22 @@ def sliding_polynomial(mass, kr, ki, s_var=None):
 
     Obtained by differentiating the corrected (12) with F~_d = 0 and
     rho_dot = r: s^2 + (K_r/m) s + K_i/m.
+
+    Parameters
+    ----------
+    mass : sympy.Expr or float
+        Mass m (kg).
+    kr : sympy.Expr or float
+        K_r of one axis (kg/s).
+    ki : sympy.Expr or float
+        K_i of one axis (kg/s^2).
+    s_var : sympy.Symbol, optional
+        The Laplace variable; default ``Symbol("s")``.
+
+    Returns
+    -------
+    sympy.Poly
+        Monic polynomial in ``s_var``.
     """
     s_var = s_var or sp.Symbol("s")
     r_hat = sp.Symbol("R")  # Laplace transform of r, zero initial conditions

@@ -21,7 +21,7 @@ __all__ = ["Erratum", "ERRATA", "render_markdown", "main"]
 class Erratum:
     """One discrepancy between the paper and the derivation.
 
-    Attributes
+    Parameters
     ----------
     equations : str
         Equation numbers concerned, e.g. "(1), (42)".
@@ -257,7 +257,13 @@ ERRATA = (
 
 
 def render_markdown():
-    """The text of ERRATA.md."""
+    """The text of ERRATA.md.
+
+    Returns
+    -------
+    str
+        Markdown: a header, then one section per entry of :data:`ERRATA`.
+    """
     lines = [
         "# Errata: where quadsym departs from the paper",
         "",
@@ -283,7 +289,19 @@ def render_markdown():
 
 
 def main(argv=None):
-    """Write ERRATA.md (or, with --check, report whether it is current)."""
+    """Write ERRATA.md (or, with --check, report whether it is current).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (``--out PATH``, ``--check``); default
+        ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status: 0, or 1 when ``--check`` finds the file stale.
+    """
     parser = argparse.ArgumentParser(prog="python -m quadsym.derivations.errata")
     parser.add_argument("--out", default="ERRATA.md", help="file to write (default ERRATA.md)")
     parser.add_argument("--check", action="store_true", help="exit 1 if the file differs from the record")

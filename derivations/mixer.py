@@ -33,6 +33,13 @@ def mixer_symbols():
     ``m`` mass (kg), ``g`` gravity (m/s^2), ``omega_h`` hover speed (rad/s),
     ``squares`` the four Omega_i^2 ((rad/s)^2), ``mu`` thrust (N), ``tau`` the
     three torques (N m), ``increments`` (dO_net, dO_phi, dO_theta, dO_psi) (rad/s).
+
+    Returns
+    -------
+    dict
+        Positive symbols ``l``, ``t``, ``d``, ``m``, ``g``, ``omega_h``; the
+        4-vector ``squares``; real ``mu``; the 3-vector ``tau``; the 4-vector
+        ``increments``.
     """
     return {
         "l": sp.Symbol("l", positive=True),
@@ -56,6 +63,20 @@ def linear_mixer_printed(ops, omega_h, d_net, d_phi, d_theta, d_psi):
     The roll column (0, +1, 0, -1) has the wrong sign for the torques (39):
     see :func:`printed_mixer_torque`. Kept here (not in ``paper.py``) with the
     other mixer derivations; nothing in quadsym uses it.
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations (:func:`quadsym.backend.sympy_ops` here).
+    omega_h : scalar
+        Hover rotor speed Omega_h (rad/s).
+    d_net, d_phi, d_theta, d_psi : scalar
+        Collective, roll, pitch and yaw increments (rad/s).
+
+    Returns
+    -------
+    column of 4 scalars
+        Rotor speeds Omega_1..Omega_4 (rad/s).
     """
     base = omega_h + d_net
     return ops.column([base - d_theta + d_psi, base + d_phi - d_psi, base + d_theta + d_psi, base - d_phi - d_psi])
@@ -72,6 +93,12 @@ def allocation_matrix():
 
     The Jacobian of :func:`quadsym.attitude_equations.rotor_wrench` (39)-(40)
     with respect to the squared speeds S_i, with Omega_i = sqrt(S_i).
+
+    Returns
+    -------
+    sympy.Matrix
+        A (4x4), in the symbols ``l``, ``t``, ``d`` of :func:`mixer_symbols`
+        (cached).
 
     Raises
     ------
@@ -143,12 +170,26 @@ def linearised_wrench(printed=False):
 
 
 def printed_mixer_torque():
-    """d tau_phi / d dO_phi at hover for (43) as printed: -4 l t Omega_h (a negative roll gain)."""
+    """d tau_phi / d dO_phi at hover for (43) as printed: -4 l t Omega_h (a negative roll gain).
+
+    Returns
+    -------
+    sympy.Expr
+        The roll torque per roll increment (N m s/rad), in the symbols of
+        :func:`mixer_symbols`.
+    """
     return linearised_wrench(printed=True)["jacobian"][1, 1]
 
 
 def corrected_mixer_torque():
-    """d tau_phi / d dO_phi at hover for the corrected (43): +4 l t Omega_h."""
+    """d tau_phi / d dO_phi at hover for the corrected (43): +4 l t Omega_h.
+
+    Returns
+    -------
+    sympy.Expr
+        The roll torque per roll increment (N m s/rad), in the symbols of
+        :func:`mixer_symbols`.
+    """
     return linearised_wrench(printed=False)["jacobian"][1, 1]
 
 

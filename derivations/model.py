@@ -18,7 +18,15 @@ __all__ = [
 
 
 def symbols():
-    """The model's SymPy symbols, keyed by name (all real; m, g, inertia positive)."""
+    """The model's SymPy symbols, keyed by name (all real; m, g, inertia positive).
+
+    Returns
+    -------
+    dict
+        Scalars ``phi``, ``theta``, ``psi``, ``mu``, ``m``, ``g``; 3-vectors
+        (``sympy.Matrix``) ``w`` (p, q, r), ``tau``, ``U``; the tuple
+        ``inertia`` (I_x, I_y, I_z).
+    """
     phi, theta, psi = sp.symbols("phi theta psi", real=True)
     return {
         "phi": phi,
@@ -36,6 +44,11 @@ def symbols():
 
 def model_expressions(s=None):
     """SymPy twins of :func:`quadsym.model.model_functions`, in the symbols ``s``.
+
+    Parameters
+    ----------
+    s : dict, optional
+        Symbols as made by :func:`symbols` (the default).
 
     Returns
     -------
@@ -59,7 +72,18 @@ def model_expressions(s=None):
 
 
 def vee(skew_matrix):
-    """The vector w of a skew-symmetric matrix S(w) (S(w) x = w x x)."""
+    """The vector w of a skew-symmetric matrix S(w) (S(w) x = w x x).
+
+    Parameters
+    ----------
+    skew_matrix : sympy.Matrix
+        A 3x3 skew-symmetric matrix (only entries (2,1), (0,2), (1,0) are read).
+
+    Returns
+    -------
+    sympy.Matrix
+        The 3-vector w.
+    """
     return sp.Matrix([skew_matrix[2, 1], skew_matrix[0, 2], skew_matrix[1, 0]])
 
 

@@ -54,7 +54,15 @@ def small_angle_inverse_kinematics():
 
 
 def pid_symbols():
-    """Per-axis symbols: errors, error rates, integrals of e, initial errors and conditions."""
+    """Per-axis symbols: errors, error rates, integrals of e, initial errors and conditions.
+
+    Returns
+    -------
+    dict
+        Real 3-vectors (``sympy.Matrix``) ``e``, ``e_dot``, ``sigma`` (int e dt),
+        ``sigma0``, ``e0``, ``acc_d``; lists of three positive symbols ``lam``,
+        ``kr``, ``ki``; positive ``m``, ``g``; real ``psi`` (psi_d).
+    """
 
     def vec(prefix, **assumptions):
         return sp.Matrix([sp.Symbol(f"{prefix}_{a}", **assumptions) for a in AXES])
@@ -97,6 +105,13 @@ def derive_pid(s=None):
     states: rho = e - e(0) + lambda (sigma - sigma(0)), sigma = int e dt. As in
     the paper, f_z,d is replaced by m g in (22)-(23) (eqs. 26-28).
 
+    Parameters
+    ----------
+    s : dict, optional
+        Symbols as made by :func:`pid_symbols` (the default). The result is
+        cached by argument, so a value given must be hashable (a plain dict
+        is not).
+
     Returns
     -------
     dict
@@ -107,7 +122,7 @@ def derive_pid(s=None):
         read off theta_d (x), -phi_d (y) and mu_d/(m g) - 1 (z);
         ``yaw``: coefficients of e_x, e_y in theta_d and phi_d for general
         psi_d; ``fz_term``: theta_d with the true f_z,d minus theta_d with m g,
-        the term (26) neglects.
+        the term (26) neglects; ``symbols``: ``s``.
     """
     s = s or pid_symbols()
     ops = sympy_ops()
@@ -167,6 +182,11 @@ def outer_loop_polynomial(s_var=None):
     :func:`quadsym.equations.pid_attitude` with symbolic gains P, I, D. The
     error's Laplace transform (zero initial state) gives one polynomial per
     axis.
+
+    Parameters
+    ----------
+    s_var : sympy.Symbol, optional
+        The Laplace variable; default ``Symbol("s")``.
 
     Returns
     -------

@@ -20,6 +20,12 @@ def segment_symbols():
     ``coefficients`` (a, b, c, d); ``tau`` time since the segment's start (s);
     ``T`` its duration (s); ``xi_i``, ``xi_next`` end positions (m); ``v_i``,
     ``v_next`` end velocities (m/s).
+
+    Returns
+    -------
+    dict
+        The symbols above: ``coefficients`` (a 4-vector ``sympy.Matrix``),
+        ``tau``, ``T``, ``xi_i``, ``xi_next``, ``v_i``, ``v_next``.
     """
     return {
         "coefficients": sp.Matrix(sp.symbols("a b c d", real=True)),
@@ -90,6 +96,16 @@ def printed_system(t=None):
     equate an acceleration and a jerk with positions and velocities. The
     matrix is kept for the tests; quadsym solves the derived system
     (:func:`quadsym.trajectories.hermite_coefficients`).
+
+    Parameters
+    ----------
+    t : sympy.Expr or float, optional
+        Time t (s) at which the rows are taken; default the real symbol ``t``.
+
+    Returns
+    -------
+    sympy.Matrix
+        The 4x4 printed matrix at ``t``.
     """
     t = sp.Symbol("t", real=True) if t is None else sp.sympify(t)
     return sp.Matrix([

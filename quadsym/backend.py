@@ -11,7 +11,15 @@ __all__ = ["casadi_ops", "sympy_ops"]
 
 
 def casadi_ops():
-    """Operations on ``casadi.SX``."""
+    """Operations on ``casadi.SX``.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``name`` ("casadi") and ``sin``, ``cos``, ``atan2``, ``sqrt``,
+        ``fmax``, ``fmin``, ``if_else(c, a, b)``, ``matrix(rows)``,
+        ``column(items)``, ``cross(a, b)`` on ``casadi.SX``.
+    """
     import casadi as ca
 
     return SimpleNamespace(
@@ -30,7 +38,14 @@ def casadi_ops():
 
 
 def sympy_ops():
-    """Operations on SymPy expressions and ``Matrix``."""
+    """Operations on SymPy expressions and ``Matrix``.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        The same names as :func:`casadi_ops` (``name`` is "sympy"); ``fmax``
+        and ``fmin`` are ``Max`` and ``Min``, ``if_else`` a ``Piecewise``.
+    """
     import sympy as sp
 
     return SimpleNamespace(

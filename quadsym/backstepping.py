@@ -17,7 +17,7 @@ def backstepping_function():
 
     Inputs: ``xi, xi_dot`` position (m) and velocity (m/s) in the Earth frame;
     ``xi_d, xi_dot_d, xi_ddot_d`` the desired trajectory; ``rho`` the
-    integral state int r dt (m s, start at 0); ``psi_d`` desired yaw (rad);
+    integral state int r dt (m, start at 0); ``psi_d`` desired yaw (rad);
     ``m`` (kg), ``g`` (m/s^2), per-axis ``lam`` (1/s), ``kr`` (kg/s), ``ki``
     (kg/s^2); ``fz_min`` (N), the floor of f_z (see
     :func:`quadsym.equations.inverse_kinematics`).
@@ -27,6 +27,12 @@ def backstepping_function():
     derivative; ``fz_limited`` 1 where f_z was floored.
 
     Use :func:`quadsym.tracker_parameters` for the numeric parameters.
+
+    Returns
+    -------
+    casadi.Function
+        ``quadsym_backstepping``, with the named inputs and outputs above;
+        built once, then cached.
     """
     import casadi as ca
 

@@ -15,6 +15,7 @@ def evaluate(fn, args, output_shapes):
     Parameters
     ----------
     fn : casadi.Function
+        The Function to call (mapped Functions included).
     args : sequence of array_like
         One per input, each with as many numbers as the input has.
     output_shapes : sequence of tuple
@@ -23,6 +24,12 @@ def evaluate(fn, args, output_shapes):
     Returns
     -------
     list of numpy.ndarray
+        One float array per output, of the shapes asked for, filled by ``fn``.
+
+    Raises
+    ------
+    ValueError
+        If an input does not have as many numbers as ``fn`` expects.
     """
     inputs = [np.ascontiguousarray(a, dtype=float) for a in args]
     for k, (a, n) in enumerate(zip(inputs, (fn.nnz_in(i) for i in range(fn.n_in())))):

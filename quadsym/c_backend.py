@@ -78,6 +78,19 @@ class CController:
     Parameters
     ----------
     cfg : LoopConfig
+        The loop to export: design, law, rates, limits. Its double-precision
+        export is compiled (or loaded from the cache) on construction.
+
+    Attributes
+    ----------
+    status : int
+        Status flags of every :meth:`run` so far, OR-ed together.
+
+    Raises
+    ------
+    CompileError
+        If there is no C compiler, the build fails, or ``quadsym_init``
+        rejects the default parameters.
     """
 
     def __init__(self, cfg):
@@ -88,7 +101,16 @@ class CController:
         self.status = 0
 
     def reset(self, plant_state, reference_position):
-        """quadsym_reset from a plant state (16) and the first reference position (3)."""
+        """quadsym_reset from a plant state (16) and the first reference position (3).
+
+        Parameters
+        ----------
+        plant_state : sequence of 16 floats
+            Plant state: position (m), velocity (m/s), Euler angles (rad),
+            body rates (rad/s), rotor speeds (rad/s); the first 12 are used.
+        reference_position : sequence of 3 floats
+            First reference position (m).
+        """
         state = _State()
         setpoint = _Setpoint()
         for k in range(3):
@@ -100,7 +122,24 @@ class CController:
         self.lib.quadsym_reset(ctypes.cast(self.memory, ctypes.c_void_p), ctypes.byref(state), ctypes.byref(setpoint))
 
     def run(self, plant_state, references, armed):
-        """Fly ``len(references)`` periods from ``plant_state``; return the plant states after each (K, 16)."""
+        """Fly ``len(references)`` periods from ``plant_state``; return the plant states after each (K, 16).
+
+        Parameters
+        ----------
+        plant_state : array_like of 16 floats
+            Plant state to start from (see :meth:`reset`); not modified.
+        references : array_like, shape (K, 9)
+            Per outer period: reference position (m), velocity (m/s) and
+            acceleration (m/s^2).
+        armed : array_like of K floats
+            Per period, 1 to fly, 0 for motors off (> 0.5 counts as armed).
+
+        Returns
+        -------
+        numpy.ndarray, shape (K, 16)
+            The plant state after each period. The C status flags are OR-ed
+            into :attr:`status`.
+        """
         x = np.ascontiguousarray(plant_state, dtype=float).copy()
         refs = np.ascontiguousarray(references, dtype=float)
         on = np.ascontiguousarray(armed, dtype=float)

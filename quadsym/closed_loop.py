@@ -59,6 +59,7 @@ class LoopConfig:
     Parameters
     ----------
     design : Design
+        Vehicle and per-axis design the laws are built from.
     controller : {"pid", "backstepping"}
         Outer law: the PID (26)-(38) with the z channel closed by the same PID,
         or the exact backstepping law (11), (17)-(20).
@@ -147,7 +148,20 @@ class LoopConfig:
 
 
 def inner_parameters(cfg):
-    """Numeric parameters of :func:`inner_law` for ``cfg``'s design (a dict of floats and lists)."""
+    """Numeric parameters of :func:`inner_law` for ``cfg``'s design.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+
+    Returns
+    -------
+    dict
+        Attitude gains ``att_p``, ``att_i``, ``att_d`` (lists of 3), ``arm`` (m),
+        ``thrust_factor`` (N s^2), ``drag_factor`` (N m s^2), ``mass`` (kg),
+        ``omega_h`` (rad/s).
+    """
     v = cfg.design.vehicle
     gains = attitude_gains(cfg.design)
     return {"att_p": gains["p"], "att_i": gains["i"], "att_d": gains["d"], "arm": v.arm_length,
@@ -156,7 +170,19 @@ def inner_parameters(cfg):
 
 
 def outer_parameters(cfg):
-    """Numeric parameters of :func:`outer_law` for ``cfg``'s design and limits."""
+    """Numeric parameters of :func:`outer_law` for ``cfg``'s design and limits.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+
+    Returns
+    -------
+    dict
+        The law's gains (``quadsym.tracker_params``), ``lam`` (1/s, per axis),
+        ``tilt`` (rad; inf without a limit), ``thrust_min`` and ``thrust_max`` (N).
+    """
     law = tracker_parameters(cfg.design, cfg.controller)
     lam = [ax.lam for ax in cfg.design.axes.values()]
     tilt = cfg.tilt_limit if cfg.tilt_limit is not None else math.inf
@@ -171,6 +197,7 @@ def inner_law(cfg, x, att_int, cmd, params=None):
     Parameters
     ----------
     cfg : LoopConfig
+        The loop: design, law, rates, limits.
     x : casadi.SX (16)
         Plant state.
     att_int : casadi.SX (3)
@@ -223,6 +250,7 @@ def outer_law(cfg, measured, ref, integ, params=None):
     Parameters
     ----------
     cfg : LoopConfig
+        The loop: design, law, rates, limits.
     measured : casadi.SX (6)
         Position (m) and velocity (m/s) the law sees.
     ref : casadi.SX (9)
@@ -276,9 +304,27 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
     command is clipped) and, for the PID with ``reference_jumps="compensate"``,
     the re-initialisation by -jump/lambda.
 
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    measured : casadi.SX (6)
+        Position (m) and velocity (m/s) the law sees.
+    ref : casadi.SX (9)
+        xi_d (m), xi_dot_d (m/s), xi_ddot_d (m/s^2).
+    integ : casadi.SX (3)
+        The outer integrator: rho (m, backstepping) or sigma (m s, PID).
+    previous_ref : casadi.SX (3)
+        The previous period's reference position (m), to detect jumps.
+    params : dict, optional
+        :func:`outer_parameters` as numbers (default) or CasADi symbols, plus ``period`` (s).
+    active : casadi.SX or int
+        1 while flying; 0 holds the integrator.
+
     Returns
     -------
     (cmd, integ_next, hold)
+        The 5 held commands, the integrator after one period, and the per-axis hold mask.
     """
     import casadi as ca
 
@@ -294,7 +340,28 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
 
 
 def inner_update(cfg, x, att, cmd, params=None, active=1):
-    """One inner-loop step: rotor-speed commands (unsaturated) and the attitude integrators after it."""
+    """One inner-loop step: rotor-speed commands (unsaturated) and the attitude integrators after it.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    x : casadi.SX (16)
+        Plant state.
+    att : casadi.SX (3)
+        Attitude integrators (rad s).
+    cmd : casadi.SX (5)
+        Held outer commands: phi_d, theta_d, psi_d (rad), mu_d (N), w_d_dot (m/s^2).
+    params : dict, optional
+        :func:`inner_parameters` as numbers (default) or CasADi symbols, plus ``dt`` (s).
+    active : casadi.SX or int
+        1 while flying; 0 holds the integrators (disarmed, on the ground).
+
+    Returns
+    -------
+    (omega_cmd, att_next)
+        Rotor-speed commands (rad/s, unsaturated) and the clamped integrators after ``dt`` (rad s).
+    """
     import casadi as ca
 
     dt = 1.0 / cfg.inner_rate if params is None else params["dt"]
@@ -312,6 +379,7 @@ def outer_period_function(cfg):
     Parameters
     ----------
     cfg : LoopConfig
+        The loop: design, law, rates, limits.
 
     Returns
     -------

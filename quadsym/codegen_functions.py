@@ -49,7 +49,18 @@ def _values(layout, params):
 
 
 def outer_vector(cfg):
-    """The outer parameter vector of ``cfg``'s design (floats, in :data:`OUTER_LAYOUT` order)."""
+    """The outer parameter vector of ``cfg``'s design (floats, in :data:`OUTER_LAYOUT` order).
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, controller rate, limits.
+
+    Returns
+    -------
+    list of float
+        25 numbers, each in the unit :data:`OUTER_LAYOUT` gives it.
+    """
     from .gains import design_gains
     from .tracker_params import DEFAULT_FZ_MIN_RATIO
 
@@ -64,7 +75,18 @@ def outer_vector(cfg):
 
 
 def inner_vector(cfg):
-    """The inner parameter vector of ``cfg``'s design (floats, in :data:`INNER_LAYOUT` order)."""
+    """The inner parameter vector of ``cfg``'s design (floats, in :data:`INNER_LAYOUT` order).
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, inner rate, mixer.
+
+    Returns
+    -------
+    list of float
+        17 numbers, each in the unit :data:`INNER_LAYOUT` gives it.
+    """
     from .closed_loop import ATTITUDE_INTEGRAL_LIMIT
 
     q = inner_parameters(cfg)
@@ -85,10 +107,21 @@ def _split(ca, vector, layout):
 def export_functions(cfg):
     """The three Functions to generate for ``cfg`` (its controller, mixer, rates and vehicle).
 
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop to export; it must have a tilt limit. Results are cached
+        per ``cfg``.
+
     Returns
     -------
     dict
         ``outer``, ``inner``, ``plant``: casadi.Function.
+
+    Raises
+    ------
+    ParameterError
+        If ``cfg.tilt_limit`` is None.
     """
     import casadi as ca
 

@@ -22,7 +22,13 @@ class CompileError(RuntimeError):
 
 
 def cache_directory():
-    """Directory of compiled libraries (created if missing)."""
+    """Directory of compiled libraries (created if missing).
+
+    Returns
+    -------
+    pathlib.Path
+        ``$QUADSYM_CACHE`` if set, else ``~/.cache/quadsym``.
+    """
     root = os.environ.get("QUADSYM_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "quadsym")
     path = Path(root)
     path.mkdir(parents=True, exist_ok=True)
@@ -30,7 +36,18 @@ def cache_directory():
 
 
 def compiler_available(cc="cc"):
-    """Whether a C compiler ``cc`` is on PATH."""
+    """Whether a C compiler ``cc`` is on PATH.
+
+    Parameters
+    ----------
+    cc : str, optional
+        Compiler command. Default ``"cc"``.
+
+    Returns
+    -------
+    bool
+        True if ``cc`` is found on PATH.
+    """
     return shutil.which(cc) is not None
 
 
@@ -40,6 +57,7 @@ def compile_function(fn, cc="cc", flags=_FLAGS):
     Parameters
     ----------
     fn : casadi.Function
+        The Function to compile.
     cc : str
         C compiler command.
     flags : sequence of str
@@ -49,6 +67,11 @@ def compile_function(fn, cc="cc", flags=_FLAGS):
     -------
     casadi.Function
         The compiled function, same name and signature.
+
+    Raises
+    ------
+    CompileError
+        If ``cc`` is not on PATH or the compilation fails.
     """
     import casadi as ca
 

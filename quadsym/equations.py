@@ -36,7 +36,21 @@ __all__ = [
 
 
 def rotation_matrix(ops, phi, theta, psi):
-    """Eq. (4): rotation R from the Earth frame to the body frame (3-2-1)."""
+    """Eq. (4): rotation R from the Earth frame to the body frame (3-2-1).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    phi, theta, psi : scalar
+        Roll, pitch and yaw angles (rad).
+
+    Returns
+    -------
+    3x3 matrix
+        R, with v_body = R v_earth (a backend matrix).
+    """
     s, c = ops.sin, ops.cos
     sf, cf, st, ct, sp, cp = s(phi), c(phi), s(theta), c(theta), s(psi), c(psi)
     return ops.matrix(
@@ -54,6 +68,19 @@ def euler_rate_matrix(ops, phi, theta):
     ERRATUM (1) and (42): the paper prints the (2,2) entry as cos(theta); the
     kinematics of the 3-2-1 sequence give cos(phi) (q = theta_dot cos(phi) +
     psi_dot sin(phi) cos(theta)). Shown by S(w) = -R_dot R^T in the tests.
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    phi, theta : scalar
+        Roll and pitch angles (rad).
+
+    Returns
+    -------
+    3x3 matrix
+        W, mapping Euler-angle rates (rad/s) to body rates (rad/s).
     """
     s, c = ops.sin, ops.cos
     return ops.matrix(
@@ -66,7 +93,21 @@ def euler_rate_matrix(ops, phi, theta):
 
 
 def euler_rate_matrix_inverse(ops, phi, theta):
-    """Inverse of :func:`euler_rate_matrix`: eta_dot = W^-1 w_B (singular at theta = +-pi/2)."""
+    """Inverse of :func:`euler_rate_matrix`: eta_dot = W^-1 w_B (singular at theta = +-pi/2).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    phi, theta : scalar
+        Roll and pitch angles (rad).
+
+    Returns
+    -------
+    3x3 matrix
+        W^-1, mapping body rates (rad/s) to Euler-angle rates (rad/s).
+    """
     s, c = ops.sin, ops.cos
     t = s(theta) / c(theta)
     return ops.matrix(
@@ -79,7 +120,21 @@ def euler_rate_matrix_inverse(ops, phi, theta):
 
 
 def skew(ops, w):
-    """S(w) with S(w) x = w x x (the cross product)."""
+    """S(w) with S(w) x = w x x (the cross product).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    w : sequence of 3 scalars
+        The vector w (any unit; usually body rates in rad/s).
+
+    Returns
+    -------
+    3x3 matrix
+        The skew-symmetric matrix S(w).
+    """
     return ops.matrix([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
 
 
@@ -90,6 +145,23 @@ def rotational_dynamics(ops, w, torque, inertia):
     eq. (1) implies), the paper's I w_dot = S(w) I w + tau has the gyroscopic
     term's sign reversed: Euler's equation is I w_dot = -S(w) I w + tau.
     Shown by conservation of the Earth-frame angular momentum R^T I w.
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    w : column of 3 scalars
+        Body rates (p, q, r) (rad/s).
+    torque : sequence of 3 scalars
+        Body torques tau (N m).
+    inertia : sequence of 3 scalars
+        Principal moments (Ixx, Iyy, Izz) (kg m^2).
+
+    Returns
+    -------
+    column of 3 scalars
+        Angular acceleration w_dot (rad/s^2).
     """
     iw = ops.column([inertia[0] * w[0], inertia[1] * w[1], inertia[2] * w[2]])
     rhs = ops.column([torque[i] for i in range(3)]) - ops.cross(w, iw)
@@ -102,6 +174,29 @@ def body_translational_dynamics(ops, eta, w, velocity_body, thrust, mass, gravit
     ERRATUM (3): the paper's m U_dot = [0 0 mu]^T - R F_g omits the transport
     term -m w x U of a rotating frame; without it (3) and (5) disagree
     whenever the vehicle rotates while moving.
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    eta : sequence of 3 scalars
+        Euler angles (phi, theta, psi) (rad).
+    w : column of 3 scalars
+        Body rates (rad/s).
+    velocity_body : column of 3 scalars
+        Body-frame velocity U (m/s).
+    thrust : scalar
+        Total thrust mu (N).
+    mass : scalar
+        Mass m (kg).
+    gravity : scalar
+        Gravitational acceleration g (m/s^2).
+
+    Returns
+    -------
+    column of 3 scalars
+        U_dot, the body-frame velocity derivative (m/s^2).
     """
     rot = rotation_matrix(ops, *eta)
     thrust_acc = ops.column([0, 0, thrust / mass])
@@ -110,17 +205,71 @@ def body_translational_dynamics(ops, eta, w, velocity_body, thrust, mass, gravit
 
 
 def thrust_force(ops, eta, thrust):
-    """Eq. (6): F = R^T [0, 0, mu], the rotor force in the Earth frame (N)."""
+    """Eq. (6): F = R^T [0, 0, mu], the rotor force in the Earth frame (N).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    eta : sequence of 3 scalars
+        Euler angles (phi, theta, psi) (rad).
+    thrust : scalar
+        Total thrust mu (N).
+
+    Returns
+    -------
+    column of 3 scalars
+        F in the Earth frame (N).
+    """
     return rotation_matrix(ops, *eta).T @ ops.column([0, 0, thrust])
 
 
 def earth_translational_dynamics(ops, eta, thrust, mass, gravity):
-    """Eq. (5): xi_ddot = (F - F_g)/m, F from (6), F_g = [0, 0, m g] (m/s^2)."""
+    """Eq. (5): xi_ddot = (F - F_g)/m, F from (6), F_g = [0, 0, m g] (m/s^2).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    eta : sequence of 3 scalars
+        Euler angles (phi, theta, psi) (rad).
+    thrust : scalar
+        Total thrust mu (N).
+    mass : scalar
+        Mass m (kg).
+    gravity : scalar
+        Gravitational acceleration g (m/s^2).
+
+    Returns
+    -------
+    column of 3 scalars
+        Earth-frame acceleration xi_ddot (m/s^2).
+    """
     return thrust_force(ops, eta, thrust) / mass - ops.column([0, 0, gravity])
 
 
 def sliding_variable(ops, e, e_dot, lam):
-    """Eq. (9): r = e_dot + lambda e, lambda diagonal (per-axis list)."""
+    """Eq. (9): r = e_dot + lambda e, lambda diagonal (per-axis list).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    e : sequence of 3 scalars
+        Position error xi_d - xi (m), eq. (8).
+    e_dot : sequence of 3 scalars
+        Velocity error (m/s).
+    lam : sequence of 3
+        lambda per axis (1/s).
+
+    Returns
+    -------
+    column of 3 scalars
+        The sliding variable r (m/s).
+    """
     return ops.column([e_dot[i] + lam[i] * e[i] for i in range(3)])
 
 
@@ -129,6 +278,35 @@ def desired_force(ops, e, e_dot, rho, acc_d, mass, gravity, lam, kr, ki):
 
     ``rho`` is the integral state int_0^t r dt (rho_dot = r, rho(0) = 0).
     lam, kr, ki are per-axis lists (the diagonals).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    e : sequence of 3 scalars
+        Position error xi_d - xi (m).
+    e_dot : sequence of 3 scalars
+        Velocity error (m/s).
+    rho : sequence of 3 scalars
+        Integral of the sliding variable, int r dt (m).
+    acc_d : sequence of 3 scalars
+        Desired acceleration xi_ddot_d (m/s^2).
+    mass : scalar
+        Mass m (kg).
+    gravity : scalar
+        Gravitational acceleration g (m/s^2).
+    lam : sequence of 3
+        lambda per axis (1/s).
+    kr : sequence of 3
+        K_r per axis (kg/s).
+    ki : sequence of 3
+        K_i per axis (kg/s^2).
+
+    Returns
+    -------
+    column of 3 scalars
+        Desired Earth-frame force F_d (N).
     """
     r = sliding_variable(ops, e, e_dot, lam)
     fg = [0, 0, mass * gravity]
@@ -149,6 +327,18 @@ def inverse_kinematics(ops, force, psi_d, fz_min):
     Because the denominator is then positive, atan2 equals the paper's
     tan^-1 and the tilt stays below pi/2: no NaN and no flip to an inverted
     attitude. Where f_z >= fz_min the result is exactly (17)-(19).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    force : sequence of 3 scalars
+        Desired Earth-frame force F_d (N), eq. (11).
+    psi_d : scalar
+        Desired yaw (rad).
+    fz_min : scalar
+        Floor of the vertical force f_z (N), > 0.
 
     Returns
     -------
@@ -172,7 +362,27 @@ def inverse_kinematics(ops, force, psi_d, fz_min):
 
 
 def desired_vertical_acceleration(ops, mu_d, phi_d, theta_d, mass, gravity):
-    """Eq. (20): w_d_dot = mu_d / m - g cos(phi_d) cos(theta_d) (m/s^2)."""
+    """Eq. (20): w_d_dot = mu_d / m - g cos(phi_d) cos(theta_d) (m/s^2).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    mu_d : scalar
+        Desired thrust (N).
+    phi_d, theta_d : scalar
+        Desired roll and pitch (rad).
+    mass : scalar
+        Mass m (kg).
+    gravity : scalar
+        Gravitational acceleration g (m/s^2).
+
+    Returns
+    -------
+    scalar
+        Desired vertical body acceleration w_d_dot (m/s^2).
+    """
     return mu_d / mass - gravity * ops.cos(phi_d) * ops.cos(theta_d)
 
 
@@ -183,6 +393,30 @@ def pid_acceleration(ops, e, e_dot, sigma, acc_d, gravity, p, i, d):
     This is F_d / m - g e_z from (11) with rho = e + lambda sigma: it equals
     the backstepping law exactly when sigma(0) = -e(0)/lambda (see
     ``quadsym.pid.integrator_initial_condition``).
+
+    Parameters
+    ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    e : sequence of 3 scalars
+        Position error xi_d - xi (m).
+    e_dot : sequence of 3 scalars
+        Velocity error (m/s).
+    sigma : sequence of 3 scalars
+        Integral of the position error, int e dt (m s).
+    acc_d : sequence of 3 scalars
+        Desired acceleration xi_ddot_d (m/s^2).
+    gravity : scalar
+        Gravitational acceleration g (m/s^2).
+    p, i, d : sequence of 3
+        PID gains per axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m)
+        on x and y; see :mod:`quadsym.gains` for z.
+
+    Returns
+    -------
+    column of 3 scalars
+        Earth-frame acceleration command a (m/s^2).
     """
     return ops.column([acc_d[k] + gravity * (p[k] * e[k] + d[k] * e_dot[k] + i[k] * sigma[k]) for k in range(3)])
 
@@ -201,6 +435,17 @@ def pid_attitude(ops, acc, psi, mass, gravity, altitude="pid"):
 
     Parameters
     ----------
+    ops : SimpleNamespace
+        Backend operations, :func:`quadsym.backend.casadi_ops` or
+        :func:`quadsym.backend.sympy_ops`.
+    acc : sequence of 3 scalars
+        Earth-frame acceleration command a (m/s^2), from :func:`pid_acceleration`.
+    psi : scalar
+        Yaw the attitude is realised at (rad).
+    mass : scalar
+        Mass m (kg).
+    gravity : scalar
+        Gravitational acceleration g (m/s^2).
     altitude : {"pid", "paper"}
         "paper": mu_d = m g (28), w_d_dot = 0, as flown in the paper (the
         AR.Drone's own altitude hold closes z). "pid": mu_d = m (g + a_z),
@@ -208,7 +453,17 @@ def pid_attitude(ops, acc, psi, mass, gravity, altitude="pid"):
 
     Returns
     -------
-    phi_d, theta_d, mu_d, w_d_dot
+    phi_d, theta_d : scalar
+        Desired roll and pitch (rad).
+    mu_d : scalar
+        Desired thrust (N).
+    w_d_dot : scalar
+        Desired vertical acceleration mu_d / m - g (m/s^2), eq. (25).
+
+    Raises
+    ------
+    ParameterError
+        If altitude is neither "pid" nor "paper".
     """
     cp, sp = ops.cos(psi), ops.sin(psi)
     theta_d = (acc[0] * cp + acc[1] * sp) / gravity

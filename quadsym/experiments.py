@@ -50,6 +50,7 @@ def run_experiments(design, out=None, force=False):
     Parameters
     ----------
     design : Design
+        The design flown.
     out : str or os.PathLike, optional
         Directory for CSV and figures.
     force : bool
@@ -84,7 +85,20 @@ def run_experiments(design, out=None, force=False):
 
 
 def experiments_markdown(rows, design_name):
-    """The comparison as Markdown: Table 1, the way-point overshoot, the square's error, with the paper's numbers."""
+    """The comparison as Markdown: Table 1, the way-point overshoot, the square's error, with the paper's numbers.
+
+    Parameters
+    ----------
+    rows : list of dict
+        From :func:`run_experiments`.
+    design_name : str
+        For the title.
+
+    Returns
+    -------
+    str
+        The Markdown text of ``experiments.md``.
+    """
     by = {(r["scenario"], r["law"]): r for r in rows}
     lines = [
         f"# Section 8 in simulation (design `{design_name}`)",
@@ -151,7 +165,18 @@ def experiments_markdown(rows, design_name):
 
 
 def main(argv=None):
-    """Run the experiments and write experiments.json, experiments.md and the flights into --out."""
+    """Run the experiments and write experiments.json, experiments.md and the flights into --out.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit code: 0, or 2 on bad input.
+    """
     from .cli import add_design_options, design_from_args
     from .errors import QuadsymError
 

@@ -94,6 +94,16 @@ def single_precision(source):
     double function and ``0.5`` a double constant. Here every libm call gets its
     ``f`` form (``sinf``, ``atan2f``, ``sqrtf``, ...) and every floating literal a
     ``F`` suffix.
+
+    Parameters
+    ----------
+    source : str
+        Generated C text.
+
+    Returns
+    -------
+    str
+        The same text with ``f``-suffixed libm calls and ``F``-suffixed literals.
     """
     functions = "|".join(_FLOAT_FUNCTIONS)
     source = re.sub(rf"(?<![\w.])({functions})\(", r"\1f(", source)
@@ -102,7 +112,29 @@ def single_precision(source):
 
 
 def generate_sources(cfg, precision="double"):
-    """The generated code: ``{"quadsym_generated.c": text, "quadsym_generated.h": text}`` and the work sizes."""
+    """The generated code: ``{"quadsym_generated.c": text, "quadsym_generated.h": text}`` and the work sizes.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop whose three Functions are generated
+        (:func:`quadsym.codegen_functions.export_functions`).
+    precision : {"double", "float"}
+        "float" rewrites the code with :func:`single_precision`.
+
+    Returns
+    -------
+    files : dict
+        File name -> C text of ``quadsym_generated.c`` and ``.h``.
+    sizes : dict
+        ``sz_arg``, ``sz_res``, ``sz_iw``, ``sz_w``: the largest work sizes
+        of the three Functions.
+
+    Raises
+    ------
+    ExportError
+        If a Function has free variables.
+    """
     import casadi as ca
 
     from .codegen_functions import export_functions
@@ -197,7 +229,29 @@ def render_sources(cfg, precision, sizes):
 
 
 def build_export(directory, cc="cc", extra_flags=(), target="all"):
-    """Run the export's own Makefile in ``directory`` (with ``extra_flags`` added to CFLAGS); raise on failure."""
+    """Run the export's own Makefile in ``directory`` (with ``extra_flags`` added to CFLAGS); raise on failure.
+
+    Parameters
+    ----------
+    directory : str or os.PathLike
+        A directory holding an export (its Makefile).
+    cc : str, optional
+        C compiler command, passed as ``CC``.
+    extra_flags : sequence of str, optional
+        Flags appended to ``-O2`` and the strict flags in ``CFLAGS``.
+    target : str, optional
+        Make target. Default ``"all"``.
+
+    Returns
+    -------
+    subprocess.CompletedProcess
+        The finished ``make`` run (output captured).
+
+    Raises
+    ------
+    ExportError
+        If ``make`` fails; the message holds its output.
+    """
     flags = " ".join(("-O2",) + STRICT_FLAGS + tuple(extra_flags))
     proc = subprocess.run(["make", "-s", "-C", str(directory), f"CC={cc}", f"CFLAGS={flags}", target],
                           capture_output=True, text=True)
@@ -212,10 +266,13 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
     Parameters
     ----------
     design : Design
+        The design whose controller is exported.
     out : str or os.PathLike
         Target directory. It must not exist or be empty, unless ``force``.
     law : {"pid", "backstepping"}
+        The outer-loop law.
     precision : {"double", "float"}
+        The C real type.
     force : bool
         Replace an existing, non-empty directory.
     rate : float
@@ -227,6 +284,14 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
     -------
     list of pathlib.Path
         The files written.
+
+    Raises
+    ------
+    ParameterError
+        If ``law`` or ``precision`` is not one of the choices.
+    ExportError
+        If ``out`` is a file, is not empty (without ``force``), cannot be
+        written, or the export does not compile (with ``check``).
     """
     from .closed_loop import LoopConfig
     from .errors import ParameterError

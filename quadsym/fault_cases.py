@@ -257,11 +257,15 @@ def fault_check(run, design):
     Parameters
     ----------
     run : FaultRun
+        A case flown by :func:`run_fault_case`.
     design : Design
+        The design it was flown with.
 
     Returns
     -------
     tuple of (str, str, bool)
+        The promise (bound) as text, the measured value as text, and whether
+        the promise holds.
     """
     m, v = run.metrics, design.vehicle
     ratio = m["err_percent"] / m["nominal_err_percent"]
@@ -297,7 +301,18 @@ def fault_check(run, design):
 
 
 def main(argv=None):
-    """Fly every fault case and write ``faults.json``, ``faults.md`` and one figure per case into --out."""
+    """Fly every fault case and write ``faults.json``, ``faults.md`` and one figure per case into --out.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit code: 0 when every promise holds, 1 when one fails, 2 on bad input.
+    """
     import argparse
     import json
     import shutil
@@ -309,7 +324,7 @@ def main(argv=None):
     from .errors import QuadsymError
     from .fault_plots import fault_plot
 
-    parser = argparse.ArgumentParser(prog="python -m quadsym.fault_cases", description=main.__doc__)
+    parser = argparse.ArgumentParser(prog="python -m quadsym.fault_cases", description=main.__doc__.splitlines()[0])
     add_design_options(parser)
     parser.add_argument("--controller", choices=("pid", "backstepping"), default="pid")
     parser.add_argument("--out", metavar="DIR", default="out/faults")

@@ -16,6 +16,7 @@ def fault_plot(run, path):
     Returns
     -------
     pathlib.Path
+        The file written.
     """
     from pathlib import Path
 

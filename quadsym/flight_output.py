@@ -20,7 +20,20 @@ class OutputExistsError(QuadsymError):
 
 
 def flight_files(out, scenario, controller):
-    """The files a flight writes into ``out``: csv, 3-D figure, x/y/z figure."""
+    """The files a flight writes into ``out``: csv, 3-D figure, x/y/z figure.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        Output directory (not touched here).
+    scenario, controller : str
+        Scenario and controller names; the file stem is ``{scenario}_{controller}``.
+
+    Returns
+    -------
+    dict
+        ``csv``, ``path_3d``, ``xyz`` -> :class:`pathlib.Path`.
+    """
     out = Path(out)
     stem = f"{scenario}_{controller}"
     return {"csv": out / f"{stem}.csv", "path_3d": out / f"{stem}_path3d.png", "xyz": out / f"{stem}_xyz.png"}
@@ -32,6 +45,7 @@ def write_flight(result, out, scenario, controller, force=False):
     Parameters
     ----------
     result : SimulationResult
+        The flight: times, states, references, commands, modes.
     out : str or os.PathLike
         Directory (created if missing).
     scenario, controller : str
@@ -44,6 +58,11 @@ def write_flight(result, out, scenario, controller, force=False):
     -------
     dict
         name -> path written.
+
+    Raises
+    ------
+    OutputExistsError
+        If a file exists and ``force`` is false, or ``out`` cannot be created.
     """
     from .plots import flight_plots
 

@@ -30,6 +30,12 @@ def integrator_initial_condition(e0, lam):
     Returns
     -------
     list of 3 floats
+        sigma(0) per axis (m s).
+
+    Examples
+    --------
+    >>> integrator_initial_condition([1.0, 0.0, -0.5], [0.5, 0.5, 1.0])
+    [-2.0, -0.0, 0.5]
     """
     return [-float(a) / float(b) for a, b in zip(e0, lam)]
 

@@ -32,12 +32,31 @@ _GROUND_DAMPING = 0.9
 
 
 def state_slices():
-    """Where each part of the state vector sits: dict name -> slice."""
+    """Where each part of the state vector sits.
+
+    Returns
+    -------
+    dict
+        Name (``xi``, ``xi_dot``, ``eta``, ``w``, ``omega``) -> slice of the 16-vector.
+    """
     return dict(_SLICES)
 
 
 def hover_state(vehicle, position=(0.0, 0.0, 0.75)):
-    """The state of ``vehicle`` hovering at ``position`` (m): level, still, rotors at Omega_h."""
+    """The state of ``vehicle`` hovering at ``position``: level, still, rotors at Omega_h.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Its hover rotor speed Omega_h is used.
+    position : tuple of 3 float, optional
+        Where (m). Default (0, 0, 0.75), the paper's hover point.
+
+    Returns
+    -------
+    numpy.ndarray
+        The 16-state.
+    """
     import numpy as np
 
     x = np.zeros(STATE_SIZE)
@@ -58,6 +77,7 @@ def plant_rhs(ops, x, omega, vehicle, force=None):
     omega : vector (4)
         Rotor speeds (rad/s).
     vehicle : Vehicle
+        Mass, arm, rotor factors, inertia.
     force : vector (3), optional
         External force on the body (N, Earth frame), e.g. a gust. Default none.
 
@@ -130,6 +150,7 @@ def plant_step(vehicle, dt, motor_lag=True, rotor_efficiency=(1.0, 1.0, 1.0, 1.0
     Parameters
     ----------
     vehicle : Vehicle
+        The simulated vehicle (mass, inertia, rotor factors, speed limit, motor lag).
     dt : float
         Step (s).
     motor_lag : bool, optional
@@ -144,6 +165,7 @@ def plant_step(vehicle, dt, motor_lag=True, rotor_efficiency=(1.0, 1.0, 1.0, 1.0
     Returns
     -------
     casadi.Function
+        ``(x, omega_cmd) -> x_next`` (16, 4 rad/s -> 16), or with ``force`` as a third input.
     """
     eff = tuple(float(e) for e in rotor_efficiency)
     return _plant_step(vehicle, float(dt), bool(motor_lag), eff, bool(external_force))

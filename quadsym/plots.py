@@ -9,6 +9,7 @@ def pole_map_plot(gains, path):
     Parameters
     ----------
     gains : DesignGains
+        Gains whose computed roots are drawn, with the design's roots.
     path : str or os.PathLike
         PNG file to write.
 
@@ -54,13 +55,16 @@ def outer_loop_response_plot(gains, responses, path):
     Parameters
     ----------
     gains : DesignGains
+        The gains the responses belong to (for the title).
     responses : dict
         As returned by ``outer_loop_responses``.
     path : str or os.PathLike
+        PNG file to write.
 
     Returns
     -------
     pathlib.Path
+        The file written.
     """
     from pathlib import Path
 
@@ -95,13 +99,16 @@ def flight_plots(result, title, path_3d, path_xyz):
     Parameters
     ----------
     result : SimulationResult
+        The flight: times, positions, desired positions, PATH_TRACK window.
     title : str
+        Figure title.
     path_3d, path_xyz : str or os.PathLike
         PNG files to write.
 
     Returns
     -------
     list of pathlib.Path
+        ``[path_3d, path_xyz]``.
     """
     from pathlib import Path
 

@@ -17,6 +17,7 @@ def write_report(gains, out):
     Parameters
     ----------
     gains : DesignGains
+        The design and its gains.
     out : str or os.PathLike
         Output directory (created if missing). Reads ``roots.json`` there if
         ``python -m quadsym.verify.roots`` wrote one.
@@ -174,7 +175,18 @@ def _faults_section(out):
 
 
 def main(argv=None):
-    """Command-line entry: write the report of a design into --out."""
+    """Command-line entry: write the report of a design into --out.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit code: 0, or 2 on bad input.
+    """
     from .cli import add_design_options, design_from_args
     from .errors import QuadsymError
     from .gains import design_gains

@@ -21,6 +21,7 @@ def outer_loop_responses(gains, duration=None, samples=1000):
     Parameters
     ----------
     gains : DesignGains
+        Gains of the three axes (P, I, D and their roots).
     duration : float, optional
         Time span (s). Default: 8 / (slowest real part of the designed roots).
     samples : int, optional

@@ -27,7 +27,9 @@ def scenario_metrics(result, scenario):
     Parameters
     ----------
     result : SimulationResult
+        The flight.
     scenario : str
+        The scenario it flew (``quadsym.trajectories.SCENARIOS``).
 
     Returns
     -------

@@ -52,6 +52,20 @@ def initial_loop_state(cfg, plant_state, integrator):
     The last measurement is the truth and the previous reference is the
     vehicle's position (the first reference sample is then not a jump only
     if it starts there: set ``s[28:31]`` to the first reference otherwise).
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    plant_state : (16,) array
+        Position (m), velocity (m/s), Euler angles (rad), body rates (rad/s), rotor speeds (rad/s).
+    integrator : (3,) array
+        The outer integrator: rho (m) or sigma (m s).
+
+    Returns
+    -------
+    numpy.ndarray
+        The loop state (31).
     """
     s = np.zeros(LOOP_STATE_SIZE)
     s[:STATE_SIZE] = plant_state
@@ -67,6 +81,7 @@ def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, comp
     Parameters
     ----------
     cfg : LoopConfig
+        The loop: design, law, rates, limits.
     s0 : (31,) array
         Loop state at the start (see :func:`initial_loop_state`).
     references : (K, 9) array
@@ -111,7 +126,7 @@ def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, comp
 class SimulationResult:
     """Time series of a simulated flight and where its phases are.
 
-    Attributes
+    Parameters
     ----------
     t : (n,) array
         Sample times (s), at the outer rate, from 0.
@@ -126,6 +141,7 @@ class SimulationResult:
     track_window : (float, float)
         Start and end of PATH_TRACK (s).
     config : LoopConfig
+        The loop flown.
     wall_time_s : float
         Time spent simulating (s).
     transitions : list
@@ -147,10 +163,12 @@ class SimulationResult:
 
     @property
     def position(self):
+        """Flown position at each sample, (n, 3) (m)."""
         return self.state[:, 0:3]
 
     @property
     def desired_position(self):
+        """Reference position at each sample, (n, 3) (m)."""
         return self.reference[:, 0:3]
 
 
@@ -167,6 +185,7 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     Parameters
     ----------
     design : Design
+        The vehicle and the per-axis design flown.
     scenario : str
         One of :data:`quadsym.trajectories.SCENARIOS`.
     controller : {"pid", "backstepping"}
@@ -183,7 +202,16 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         Probability that a position packet is lost (0 <= p < 1).
     seed : int
         Seed of the noise and packet-loss draws.
-    mixer, motor_lag, inner_rate, tilt_limit, reference_jumps : see :class:`quadsym.closed_loop.LoopConfig`.
+    mixer : {"exact", "linear"}
+        Rotor mixer (see :class:`quadsym.closed_loop.LoopConfig`).
+    motor_lag : bool
+        Simulate the motors' first-order lag.
+    inner_rate : float
+        Plant and attitude-loop rate (Hz).
+    tilt_limit : float or None
+        Largest commanded roll and pitch (rad).
+    reference_jumps : {"compensate", "ignore"}
+        How the PID's integrator meets a reference jump.
     compiled : bool
         Run compiled C when a compiler is available.
     chunk : float
@@ -203,6 +231,7 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     Returns
     -------
     SimulationResult
+        The flight, sampled at the outer rate.
     """
     from .fsm import Command, FlightMode, FlightModeMachine
     from .params import _positive

@@ -16,6 +16,7 @@ def tracker_parameters(design, law="backstepping", fz_min_ratio=DEFAULT_FZ_MIN_R
     Parameters
     ----------
     design : Design
+        The vehicle and the per-axis design the gains come from.
     law : {"backstepping", "pid"}
         Which Function the parameters are for.
     fz_min_ratio : float, optional

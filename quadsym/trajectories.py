@@ -49,13 +49,45 @@ def _point(name, value):
 
 
 class Hover:
-    """Hold ``point`` (m) for ever."""
+    """Hold ``point`` (m) for ever.
+
+    Parameters
+    ----------
+    point : sequence of 3 floats, optional
+        The point held (m). Default (0, 0, :data:`PAPER_ALTITUDE`).
+
+    Attributes
+    ----------
+    duration : float
+        ``math.inf`` (s).
+
+    Raises
+    ------
+    ParameterError
+        If ``point`` is not three finite numbers.
+    """
 
     def __init__(self, point=(0.0, 0.0, PAPER_ALTITUDE)):
         self.point = _point("point", point)
         self.duration = math.inf
 
     def evaluate(self, t):
+        """Desired position, velocity and acceleration at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (n,)
+            Time since the trajectory's start (s).
+
+        Returns
+        -------
+        xi_d : numpy.ndarray, shape (n, 3)
+            Position (m).
+        xi_dot_d : numpy.ndarray, shape (n, 3)
+            Velocity (m/s).
+        xi_ddot_d : numpy.ndarray, shape (n, 3)
+            Acceleration (m/s^2).
+        """
         n = _times(t).size
         return np.tile(self.point, (n, 1)), np.zeros((n, 3)), np.zeros((n, 3))
 
@@ -65,6 +97,23 @@ class Circle:
 
     It starts at ``start`` heading +x and turns left (centre at start + (0, radius)),
     so a vehicle hovering at ``start`` begins on the path.
+
+    Parameters
+    ----------
+    radius : float, optional
+        Radius (m). Default 1.
+    period : float, optional
+        Time of one lap (s). Default :data:`PAPER_PERIOD` (4 pi).
+    start : sequence of 3 floats, optional
+        Start point (m). Default (0, 0, :data:`PAPER_ALTITUDE`).
+    laps : float, optional
+        Number of laps; sets ``duration`` = laps * period (s). Default 1.
+
+    Raises
+    ------
+    ParameterError
+        If radius, period or laps is not a finite number > 0, or ``start``
+        is not three finite numbers.
     """
 
     def __init__(self, radius=1.0, period=PAPER_PERIOD, start=(0.0, 0.0, PAPER_ALTITUDE), laps=1.0):
@@ -73,6 +122,22 @@ class Circle:
         self.duration = _positive("laps", laps, "") * self.period
 
     def evaluate(self, t):
+        """Desired position, velocity and acceleration at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (n,)
+            Time since the trajectory's start (s).
+
+        Returns
+        -------
+        xi_d : numpy.ndarray, shape (n, 3)
+            Position (m).
+        xi_dot_d : numpy.ndarray, shape (n, 3)
+            Velocity (m/s).
+        xi_ddot_d : numpy.ndarray, shape (n, 3)
+            Acceleration (m/s^2).
+        """
         t = _times(t)
         w, r = 2 * math.pi / self.period, self.radius
         a = w * t
@@ -83,7 +148,27 @@ class Circle:
 
 
 class FigureEight:
-    """A horizontal figure-8 (lemniscate of Gerono): x = A sin(w t), y = (A/2) sin(2 w t), w = 2 pi/period."""
+    """A horizontal figure-8 (lemniscate of Gerono): x = A sin(w t), y = (A/2) sin(2 w t), w = 2 pi/period.
+
+    The offsets are added to ``start``, so the path begins there.
+
+    Parameters
+    ----------
+    amplitude : float, optional
+        A, the half-width along x (m). Default 1.
+    period : float, optional
+        Time of one lap (s). Default :data:`PAPER_PERIOD` (4 pi).
+    start : sequence of 3 floats, optional
+        Start point, the crossing of the 8 (m). Default (0, 0, :data:`PAPER_ALTITUDE`).
+    laps : float, optional
+        Number of laps; sets ``duration`` = laps * period (s). Default 1.
+
+    Raises
+    ------
+    ParameterError
+        If amplitude, period or laps is not a finite number > 0, or ``start``
+        is not three finite numbers.
+    """
 
     def __init__(self, amplitude=1.0, period=PAPER_PERIOD, start=(0.0, 0.0, PAPER_ALTITUDE), laps=1.0):
         self.amplitude, self.period = _positive("amplitude", amplitude, "m"), _positive("period", period, "s")
@@ -91,6 +176,22 @@ class FigureEight:
         self.duration = _positive("laps", laps, "") * self.period
 
     def evaluate(self, t):
+        """Desired position, velocity and acceleration at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (n,)
+            Time since the trajectory's start (s).
+
+        Returns
+        -------
+        xi_d : numpy.ndarray, shape (n, 3)
+            Position (m).
+        xi_dot_d : numpy.ndarray, shape (n, 3)
+            Velocity (m/s).
+        xi_ddot_d : numpy.ndarray, shape (n, 3)
+            Acceleration (m/s^2).
+        """
         t = _times(t)
         w, a = 2 * math.pi / self.period, self.amplitude
         z = np.zeros_like(t)
@@ -105,9 +206,15 @@ class GoalPoints:
 
     Parameters
     ----------
-    points : sequence of 3-vectors (m)
+    points : sequence of 3-vectors
+        Goal points (m), in order; at least one.
     hold : float
         Time each point is held (s); the last one is held for ever.
+
+    Raises
+    ------
+    ParameterError
+        If ``points`` is not a list of finite 3-D points or ``hold`` is not > 0.
     """
 
     def __init__(self, points, hold):
@@ -119,11 +226,38 @@ class GoalPoints:
         self.duration = self.hold * len(self.points)
 
     def index(self, t):
-        """Index of the goal point active at time t."""
+        """Index of the goal point active at time t.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time since the start (s).
+
+        Returns
+        -------
+        numpy.ndarray of int
+            floor(t / hold), clipped to the valid indices.
+        """
         # a sample taken at k * hold in floating point belongs to goal k, even if it rounds just below
         return np.clip(np.floor(_times(t) / self.hold + 1e-9).astype(int), 0, len(self.points) - 1)
 
     def evaluate(self, t):
+        """Desired position, velocity and acceleration at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (n,)
+            Time since the trajectory's start (s).
+
+        Returns
+        -------
+        xi_d : numpy.ndarray, shape (n, 3)
+            Position (m).
+        xi_dot_d : numpy.ndarray, shape (n, 3)
+            Velocity (m/s).
+        xi_ddot_d : numpy.ndarray, shape (n, 3)
+            Acceleration (m/s^2).
+        """
         t = _times(t)
         return self.points[self.index(t)], np.zeros((t.size, 3)), np.zeros((t.size, 3))
 
@@ -135,6 +269,30 @@ def hermite_coefficients(p0, p1, v0, v1, duration):
     [[1, 0, 0, 0], [1, T, T^2, T^3], [0, 1, 0, 0], [0, 1, 2T, 3T^2]] [a, b, c, d] = [xi_i, xi_i+1, v_i, v_i+1]
     (``derivations.trajectory`` derives this matrix; the one printed as (53) is not it).
     Works per component: p0, p1, v0, v1 may be arrays.
+
+    Parameters
+    ----------
+    p0, p1 : float or array_like
+        Position at the start and the end of the segment (m).
+    v0, v1 : float or array_like
+        Velocity at the start and the end (m/s).
+    duration : float
+        Segment length T (s), finite and > 0.
+
+    Returns
+    -------
+    a, b, c, d : numpy.ndarray
+        Coefficients, shaped like the inputs (m, m/s, m/s^2, m/s^3).
+
+    Raises
+    ------
+    ParameterError
+        If ``duration`` is not a finite number > 0.
+
+    Examples
+    --------
+    >>> [float(k) for k in hermite_coefficients(0.0, 1.0, 0.0, 0.0, 1.0)]
+    [0.0, 0.0, 3.0, -2.0]
     """
     T = float(duration)
     if not (T > 0 and math.isfinite(T)):
@@ -151,11 +309,20 @@ class CubicSegments:
 
     Parameters
     ----------
-    points : (n, 3) array of way-points (m)
-    times : (n,) increasing times (s); ``evaluate`` takes the same clock
-    velocities : (n, 3) array (m/s), optional
-        Velocities at the way-points. Default: zero at the ends, and at inner
+    points : (n, 3) array
+        Way-points (m), n >= 2.
+    times : (n,) array
+        Strictly increasing times of the way-points (s); ``evaluate`` takes
+        the same clock and holds the end values outside them.
+    velocities : (n, 3) array, optional
+        Velocities at the way-points (m/s). Default: zero at the ends, and at inner
         points the central difference (Catmull-Rom), which keeps the path smooth.
+
+    Raises
+    ------
+    ParameterError
+        If the shapes do not match, a value is not finite or the times do
+        not increase.
     """
 
     def __init__(self, points, times, velocities=None):
@@ -184,6 +351,22 @@ class CubicSegments:
         self.duration = float(self.times[-1] - self.times[0])
 
     def evaluate(self, t):
+        """Desired position, velocity and acceleration at times ``t``.
+
+        Parameters
+        ----------
+        t : float or array_like, shape (n,)
+            Time on the clock of ``times`` (s), clipped to [times[0], times[-1]].
+
+        Returns
+        -------
+        xi_d : numpy.ndarray, shape (n, 3)
+            Position (m).
+        xi_dot_d : numpy.ndarray, shape (n, 3)
+            Velocity (m/s).
+        xi_ddot_d : numpy.ndarray, shape (n, 3)
+            Acceleration (m/s^2).
+        """
         t = np.clip(_times(t), self.times[0], self.times[-1])
         k = np.clip(np.searchsorted(self.times, t, side="right") - 1, 0, len(self.coefficients) - 1)
         tau = (t - self.times[k])[:, None]
@@ -198,6 +381,26 @@ def square_goal_points(side=1.0, spacing=0.5, altitude=PAPER_ALTITUDE):
     """Goal points ``spacing`` apart around a square of ``side`` (m) with a corner at the origin (Fig. 13).
 
     ``spacing`` must divide ``side`` into a whole number of steps.
+
+    Parameters
+    ----------
+    side : float, optional
+        Side of the square (m). Default 1.
+    spacing : float, optional
+        Distance between goal points (m). Default 0.5.
+    altitude : float, optional
+        Height of every point (m). Default :data:`PAPER_ALTITUDE`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (4 side / spacing, 3)
+        The goal points counter-clockwise (+x first), ending back at the
+        origin corner, which is not repeated at the start.
+
+    Raises
+    ------
+    ParameterError
+        If side or spacing is not > 0, or spacing does not divide side.
     """
     side, spacing = _positive("side", side, "m"), _positive("spacing", spacing, "m")
     n = int(round(side / spacing))
@@ -223,6 +426,21 @@ def scenario_trajectory(name):
     - ``circle``, ``figure8``: one lap of period 4 pi s, radius / amplitude 1 m.
     - ``waypoints``: (0, 0, 0.75) -> (-1, -1, 0.75) -> (1, 1, 0.75), 8 s each (Fig. 12).
     - ``square``: goal points 0.5 m apart around a 1 m square, 2.5 s each (Fig. 13).
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SCENARIOS`.
+
+    Returns
+    -------
+    Hover, Circle, FigureEight or GoalPoints
+        The trajectory; its ``evaluate`` takes the time since PATH_TRACK began (s).
+
+    Raises
+    ------
+    ParameterError
+        If ``name`` is not a scenario.
     """
     if name == "hover":
         return Hover()

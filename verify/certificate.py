@@ -27,7 +27,27 @@ TILT_SCENARIOS = ("circle", "figure8", "waypoints", "square")
 
 @dataclass
 class Certificate:
-    """Claims, margins and the data behind the figures."""
+    """Claims, margins and the data behind the figures.
+
+    Parameters
+    ----------
+    design_name : str
+        Name of the verified design.
+    rate : float
+        Controller rate (Hz) of the sampled-loop claims and the flights.
+    attitude_lag : float
+        Inner-loop lag the outer-loop claims assume (s); 0 is ideal.
+    claims : list of Claim
+        Every checked statement.
+    margins : dict
+        ``attitude_lag_s`` (s), ``min_rate_hz`` (Hz), ``mass_error_pct`` and
+        ``mass_error_range_pct`` (percent of the design mass).
+    details : dict, optional
+        Pole reports, the error-dynamics check, the flight's Lyapunov
+        summary and tilts (plain JSON).
+    figures : dict, optional
+        Objects the figures are drawn from (pole reports, gains, flight).
+    """
 
     design_name: str
     rate: float
@@ -39,10 +59,18 @@ class Certificate:
 
     @property
     def passed(self):
+        """True if every claim passed."""
         return all(c.passed for c in self.claims)
 
     def to_dict(self):
-        """The JSON object ``quadsym verify --json`` prints (an infinite margin is null)."""
+        """The JSON object ``quadsym verify --json`` prints (an infinite margin is null).
+
+        Returns
+        -------
+        dict
+            ``design``, ``passed``, ``rate_hz`` (Hz), ``attitude_lag_s`` (s),
+            ``claims``, ``margins``, ``details``; non-finite floats are None.
+        """
         return _finite({
             "design": self.design_name,
             "passed": self.passed,
@@ -76,6 +104,7 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     Parameters
     ----------
     design : Design
+        The design to verify (its PID loop, :class:`~quadsym.closed_loop.LoopConfig`).
     rate : float
         Controller rate (Hz) of the sampled-loop claims and the flights.
     attitude_lag : float
@@ -88,6 +117,13 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     Returns
     -------
     Certificate
+        The claims (roots, error dynamics, margins, complete-loop poles and,
+        with ``fly``, the flights), the margins and the data of the figures.
+
+    Raises
+    ------
+    ParameterError
+        If ``rate`` is not > 0 or ``attitude_lag`` is not a finite number >= 0.
     """
     from quadsym.closed_loop import LoopConfig
     from quadsym.params import _positive
@@ -222,7 +258,24 @@ def _markdown(cert):
 def write_certificate(cert, out, force=False):
     """Write certificate.md, certificate.json and the figures into ``out``.
 
-    Raises :class:`quadsym.flight_output.OutputExistsError` if a file exists and ``force`` is False.
+    Parameters
+    ----------
+    cert : Certificate
+        From :func:`certify`.
+    out : str or os.PathLike
+        Directory (created if missing).
+    force : bool, optional
+        Overwrite existing files. Default False.
+
+    Returns
+    -------
+    dict
+        File name (:data:`CERTIFICATE_FILES`) -> path written.
+
+    Raises
+    ------
+    quadsym.flight_output.OutputExistsError
+        If a file exists and ``force`` is False.
     """
     from quadsym.flight_output import OutputExistsError
 

@@ -15,7 +15,15 @@ def _pyplot():
 
 
 def pole_plot(cert, path):
-    """s-plane poles of the complete loop and z-plane poles of the sampled loop, designed ones marked."""
+    """s-plane poles of the complete loop and z-plane poles of the sampled loop, designed ones marked.
+
+    Parameters
+    ----------
+    cert : Certificate
+        From :func:`quadsym.verify.certificate.certify` (its ``full`` and ``sampled`` pole reports).
+    path : str or os.PathLike
+        PNG file to write.
+    """
     plt = _pyplot()
     full, sampled = cert.figures["full"], cert.figures["sampled"]
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.8), layout="constrained")
@@ -68,7 +76,17 @@ def pole_plot(cert, path):
 
 
 def lyapunov_plot(cert, path):
-    """L(t) on a log scale: along the error dynamics (12) and along a simulated flight."""
+    """L(t) on a log scale: along the error dynamics (12) and along a simulated flight.
+
+    The flight curve is drawn only if the certificate was made with ``fly=True``.
+
+    Parameters
+    ----------
+    cert : Certificate
+        From :func:`quadsym.verify.certificate.certify`.
+    path : str or os.PathLike
+        PNG file to write.
+    """
     from scipy.linalg import expm
 
     plt = _pyplot()
@@ -95,7 +113,15 @@ def lyapunov_plot(cert, path):
 
 
 def step_plot(cert, path):
-    """Position error after a 0.5 m step of the reference: complete simulated loop vs the ideal third-order response."""
+    """Position error after a 0.5 m step of the reference: complete simulated loop vs the ideal third-order response.
+
+    Parameters
+    ----------
+    cert : Certificate
+        From :func:`quadsym.verify.certificate.certify` (its gains and rate).
+    path : str or os.PathLike
+        PNG file to write.
+    """
     from quadsym.closed_loop import LoopConfig
     from quadsym.linearize import hover_equilibrium
     from quadsym.response import outer_loop_responses

@@ -9,11 +9,12 @@ __all__ = ["Claim"]
 class Claim:
     """One checked statement.
 
-    Attributes
+    Parameters
     ----------
     name : str
         What is claimed, e.g. "x: outer-loop roots at the designed locations".
     passed : bool
+        Whether the claim holds (the checker decides; not recomputed here).
     value : float
         The measured quantity.
     bound : float
@@ -29,7 +30,14 @@ class Claim:
     relation: str = "<="
 
     def to_dict(self):
-        """Plain-JSON view (numpy scalars converted)."""
+        """Plain-JSON view (numpy scalars converted).
+
+        Returns
+        -------
+        dict
+            ``name``, ``passed``, ``value``, ``bound``, ``relation``; a value
+            or bound that is not finite becomes None (strict JSON).
+        """
         import math
 
         finite = lambda x: float(x) if math.isfinite(float(x)) else None  # noqa: E731 - strict JSON

@@ -25,6 +25,23 @@ def continuous_loop_matrix(cfg, point=(0.0, 0.0, 0.75)):
 
     State: plant (12), rotor speeds (4, if the motors lag), attitude
     integrators (3), outer integrator (3).
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The closed loop (design, law, mixer, motor lag).
+    point : sequence of 3 floats, optional
+        Hover position (m). Default (0, 0, 0.75).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, n)
+        A, n = 18 without motor lag, 22 with it (eigenvalues in 1/s).
+
+    Raises
+    ------
+    ArithmeticError
+        If hover at ``point`` is not an equilibrium (residual above 1e-9).
     """
     import casadi as ca
 
@@ -63,14 +80,19 @@ def continuous_loop_matrix(cfg, point=(0.0, 0.0, 0.75)):
 class PoleReport:
     """Poles of a loop and the designed ones identified among them.
 
-    Attributes
+    Parameters
     ----------
     poles : numpy.ndarray
         All poles (1/s, or z for a sampled loop).
     designed : dict
         axis -> list of (designed pole, matched pole, relative deviation).
     others : list of (pole, natural frequency, damping)
-        Poles not matched to a designed one.
+        Poles not matched to a designed one; natural frequency in rad/s.
+
+    Attributes
+    ----------
+    poles, designed, others
+        As given.
     max_deviation : float
         Largest relative deviation of a matched pole.
     """
@@ -82,7 +104,15 @@ class PoleReport:
         self.max_deviation = max(dev for rows in designed.values() for _, _, dev in rows)
 
     def to_dict(self):
-        """Plain-JSON view."""
+        """Plain-JSON view.
+
+        Returns
+        -------
+        dict
+            ``max_deviation``; ``designed``: axis -> list of {"designed",
+            "found", "deviation"}; ``others``: list of {"pole", "wn", "zeta"};
+            complex numbers as ``[re, im]``.
+        """
         c = lambda z: [float(np.real(z)), float(np.imag(z))]  # noqa: E731
         return {
             "max_deviation": self.max_deviation,
@@ -113,9 +143,16 @@ def _targets(cfg):
 def full_loop_poles(cfg):
     """Continuous-time poles of the complete loop, with the designed ones identified.
 
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The closed loop, linearised at hover at (0, 0, 0.75) m by
+        :func:`continuous_loop_matrix`.
+
     Returns
     -------
     PoleReport
+        Poles in 1/s; the others with their wn (rad/s) and zeta from ``control.damp``.
     """
     import control as ct
 
@@ -136,6 +173,12 @@ def sampled_loop_poles(cfg):
     s = ln(z) / T (poles at z = 0, the loop's pure delays, are kept out of the
     matching) and compared with the designed s, so the deviation means the same
     as for :func:`full_loop_poles`.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The closed loop; its outer-period map is linearised by
+        :func:`quadsym.linearize.linearized_loop`, T = 1 / ``cfg.rate`` (s).
 
     Returns
     -------

@@ -23,6 +23,13 @@ def lyapunov_function():
     """CasADi Function (r, rho, p1, kr, ki, m) -> (L, L_dot along (12) with F~_d = 0, closed form of L_dot).
 
     All per-axis vectors (3); P1, K_r, K_i diagonal.
+
+    Returns
+    -------
+    casadi.Function
+        ``quadsym_lyapunov``: inputs ``r`` (m/s), ``rho`` (m), ``p1``, ``kr``
+        (kg/s), ``ki`` (kg/s^2), ``m`` (kg); outputs ``L``, ``L_dot`` and
+        ``L_dot_closed`` = -r^T (P1 K_r / m) r, (51). Built once, then cached.
     """
     import casadi as ca
 
@@ -52,6 +59,16 @@ def _random_batch(n, rng):
 
 def check_error_dynamics(samples=2000, steps=200, seed=0):
     """Batched check of (a).
+
+    Parameters
+    ----------
+    samples : int, optional
+        Number of random designs and initial conditions. Default 2000.
+    steps : int, optional
+        Exact steps of (12) per sample, each a tenth of its slowest time
+        scale. Default 200.
+    seed : int, optional
+        Seed of the NumPy generator. Default 0.
 
     Returns
     -------
@@ -87,7 +104,20 @@ def check_error_dynamics(samples=2000, steps=200, seed=0):
 
 
 def check_error_dynamics_loop(samples=200, seed=0):
-    """The same L and L_dot evaluation one sample at a time, in Python (the benchmark's baseline)."""
+    """The same L and L_dot evaluation one sample at a time, in Python (the benchmark's baseline).
+
+    Parameters
+    ----------
+    samples : int, optional
+        Number of random samples. Default 200.
+    seed : int, optional
+        Seed of the NumPy generator. Default 0.
+
+    Returns
+    -------
+    float
+        Largest |L_dot - closed form| over the samples (absolute).
+    """
     rng = np.random.default_rng(seed)
     m, kr, ki, p1, r, rho = _random_batch(samples, rng)
     fn = lyapunov_function()

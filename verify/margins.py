@@ -36,9 +36,22 @@ __all__ = [
 def outer_axis_poles(gravity, p, i, d, tau=0.0, gain=1.0):
     """Closed-loop poles of one axis: loop PID (D s^2 + P s + I)/s times g gain / (s^2 (tau s + 1)).
 
+    Parameters
+    ----------
+    gravity : float
+        Gravitational acceleration g (m/s^2).
+    p, i, d : float
+        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    tau : float, optional
+        First-order attitude lag (s); 0 is a perfect inner loop. Default 0.
+    gain : float, optional
+        Factor on the plant gain (dimensionless), e.g. m / m' for a mass
+        error on z. Default 1.
+
     Returns
     -------
     numpy.ndarray of complex
+        The poles (1/s): 3 without a lag, 4 with one.
     """
     import control as ct
 
@@ -63,6 +76,19 @@ def attitude_lag_margin(gravity, p, i, d):
 
     Found by bisection on the computed poles (tests compare it with the
     Hurwitz closed form).
+
+    Parameters
+    ----------
+    gravity : float
+        Gravitational acceleration g (m/s^2).
+    p, i, d : float
+        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+
+    Returns
+    -------
+    float
+        The margin tau (s); ``math.inf`` if the axis is stable for every lag
+        up to 1e6 s.
     """
     stable = lambda tau: np.max(outer_axis_poles(gravity, p, i, d, tau).real) < 0  # noqa: E731
     high = 1.0
@@ -80,6 +106,23 @@ def sampled_axis_poles(gravity, p, i, d, rate, tau=0.0):
     discretised with ``control.c2d(..., "zoh")``; the PID reads the sampled
     position and velocity, its integrator is sigma_{k+1} = sigma_k + T e_k
     (as ``quadsym.closed_loop`` does).
+
+    Parameters
+    ----------
+    gravity : float
+        Gravitational acceleration g (m/s^2).
+    p, i, d : float
+        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    rate : float
+        Controller rate (Hz); the sample period is T = 1 / rate (s).
+    tau : float, optional
+        First-order attitude lag (s). Default 0.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        Eigenvalues of the sampled closed loop (dimensionless z): 3 without a
+        lag, 4 with one.
     """
     import control as ct
 
@@ -110,6 +153,20 @@ def pole_deviation(z_poles, designed, rate):
     Each z is mapped by s = ln(z) / T; with more sampled poles than designed
     ones (an attitude lag adds one) the designed poles are matched one-to-one
     to the closest.
+
+    Parameters
+    ----------
+    z_poles : array_like of complex
+        Sampled poles (z-plane).
+    designed : iterable of complex
+        Designed continuous poles (1/s).
+    rate : float
+        Controller rate (Hz) of the sampled poles.
+
+    Returns
+    -------
+    float
+        max |s_designed - s_matched| / |s_designed| (dimensionless).
     """
     from scipy.optimize import linear_sum_assignment
 
@@ -121,7 +178,29 @@ def pole_deviation(z_poles, designed, rate):
 
 
 def min_rate(gravity, p, i, d, designed, tolerance=0.05, tau=0.0):
-    """Lowest controller rate (Hz) at which every designed pole is within ``tolerance`` (relative)."""
+    """Lowest controller rate (Hz) at which every designed pole is within ``tolerance`` (relative).
+
+    Found by bisection on a log scale between 1e-2 Hz (halved while it
+    still passes) and 1e4 Hz.
+
+    Parameters
+    ----------
+    gravity : float
+        Gravitational acceleration g (m/s^2).
+    p, i, d : float
+        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    designed : iterable of complex
+        Designed continuous poles (1/s).
+    tolerance : float, optional
+        Allowed :func:`pole_deviation` (relative). Default 0.05.
+    tau : float, optional
+        First-order attitude lag (s). Default 0.
+
+    Returns
+    -------
+    float
+        The rate (Hz); ``math.inf`` if even 1e4 Hz does not meet the tolerance.
+    """
     def ok(rate):
         return pole_deviation(sampled_axis_poles(gravity, p, i, d, rate, tau), designed, rate) <= tolerance
 
@@ -137,7 +216,18 @@ def min_rate(gravity, p, i, d, designed, tolerance=0.05, tau=0.0):
 
 
 def dominant_damping(poles):
-    """Damping ratio of the complex pair with the largest imaginary part (1.0 if all poles are real)."""
+    """Damping ratio of the complex pair with the largest imaginary part (1.0 if all poles are real).
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        Continuous poles (1/s).
+
+    Returns
+    -------
+    float
+        -Re(z) / |z| of that pole (dimensionless).
+    """
     poles = np.asarray(poles)
     complex_ = poles[np.abs(poles.imag) > 1e-9]
     if complex_.size == 0:
@@ -149,11 +239,24 @@ def dominant_damping(poles):
 def mass_margin(gravity, p, i, d, damping_ratio, tolerance=0.10):
     """Mass errors (fractions) the z loop tolerates: stable and within ``tolerance`` of the designed zeta.
 
+    Parameters
+    ----------
+    gravity : float
+        Gravitational acceleration g (m/s^2).
+    p, i, d : float
+        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    damping_ratio : float
+        Designed zeta (dimensionless).
+    tolerance : float, optional
+        Allowed relative change of the dominant damping ratio. Default 0.10.
+
     Returns
     -------
     (float, float)
         The largest under-estimate and over-estimate of the actual mass,
-        as fractions delta_low < 0 < delta_high of the design mass.
+        as fractions delta_low < 0 < delta_high of the design mass;
+        delta_high is ``math.inf`` if 100 still passes, delta_low -0.999 if
+        that still passes.
     """
     def ok(delta):
         poles = outer_axis_poles(gravity, p, i, d, gain=1.0 / (1.0 + delta))

@@ -67,7 +67,19 @@ def check_roots(gains, tolerance=ROOT_TOLERANCE):
 
 
 def main(argv=None):
-    """Check the roots of a design, print a summary, write roots.json and poles.png to --out."""
+    """Check the roots of a design, print a summary, write roots.json and poles.png to --out.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (the design options of ``quadsym``, ``--out
+        DIR``, ``--json``); default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status: 0 if every claim passes, 1 if one fails, 2 on a bad design.
+    """
     from quadsym.cli import add_design_options, design_from_args
     from quadsym.errors import QuadsymError
 
