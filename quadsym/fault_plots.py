@@ -20,17 +20,14 @@ def fault_plot(run, path):
     """
     from pathlib import Path
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
     import numpy as np
 
     from .metrics import window_mask
 
     r, n = run.result, run.nominal
-    fig, (top, right) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained",
-                                     gridspec_kw={"width_ratios": [1, 1.5]})
+    fig = Figure(figsize=(10, 4), layout="constrained")
+    top, right = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.5]})
     track = window_mask(n.t, n.track_window)
     top.plot(*n.desired_position[track, 0:2].T, "k--", lw=1.0, label="desired")
     top.plot(*n.position[:, 0:2].T, color="0.6", lw=1.0, label="nominal flight")
@@ -67,5 +64,4 @@ def fault_plot(run, path):
     fig.suptitle(f"{run.title}: Err% {m['err_percent']:.2f} (nominal {m['nominal_err_percent']:.2f})")
     path = Path(path)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path

@@ -20,14 +20,12 @@ def pole_map_plot(gains, path):
     """
     from pathlib import Path
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     from .gains import designed_roots
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.8), layout="constrained")
+    fig = Figure(figsize=(6.4, 4.8), layout="constrained")
+    ax = fig.subplots()
     markers = {"x": ("o", "tab:blue"), "y": ("s", "tab:orange"), "z": ("^", "tab:green")}
     for axis, g in gains.axes.items():
         marker, colour = markers[axis]
@@ -45,7 +43,6 @@ def pole_map_plot(gains, path):
     ax.legend(fontsize=7, loc="best")
     path = Path(path)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
@@ -68,12 +65,10 @@ def outer_loop_response_plot(gains, responses, path):
     """
     from pathlib import Path
 
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True, layout="constrained")
+    fig = Figure(figsize=(7, 6), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
     for axis, r in responses.items():
         top.plot(r["t"], r["error_from_offset"], label=f"{axis}")
         bottom.plot(r["t"], r["reference_step"], label=f"{axis}: overshoot {100 * r['overshoot_m']:.0f} %")
@@ -89,7 +84,6 @@ def outer_loop_response_plot(gains, responses, path):
     fig.suptitle(f"Outer loop, perfect attitude loop, design {gains.design.name}")
     path = Path(path)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return path
 
 
@@ -112,17 +106,14 @@ def flight_plots(result, title, path_3d, path_xyz):
     """
     from pathlib import Path
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
     import numpy as np
 
     from .metrics import window_mask
 
     t, pos, ref = result.t, result.position, result.desired_position
     track = window_mask(t, result.track_window)
-    fig = plt.figure(figsize=(6.4, 5.2), layout="constrained")
+    fig = Figure(figsize=(6.4, 5.2), layout="constrained")
     ax = fig.add_subplot(projection="3d")
     ax.plot(*ref[track].T, "k--", lw=1.2, label="desired (PATH_TRACK)")
     ax.plot(*pos.T, color="tab:blue", lw=1.0, alpha=0.5, label="flown, whole flight")
@@ -133,9 +124,9 @@ def flight_plots(result, title, path_3d, path_xyz):
     ax.set_title(title)
     ax.legend(fontsize=8)
     fig.savefig(Path(path_3d), dpi=110)
-    plt.close(fig)
 
-    fig, axes = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True, layout="constrained")
+    fig = Figure(figsize=(7, 6.5), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True)
     for k, (axis, name) in enumerate(zip(axes, "xyz")):
         axis.plot(t, ref[:, k], "k--", lw=1.0, label="desired")
         axis.plot(t, pos[:, k], color="tab:red", lw=1.2, label="flown")
@@ -146,5 +137,4 @@ def flight_plots(result, title, path_3d, path_xyz):
     axes[0].set_title(title + " (grey: PATH_TRACK)")
     axes[-1].set_xlabel("t (s)")
     fig.savefig(Path(path_xyz), dpi=110)
-    plt.close(fig)
     return [Path(path_3d), Path(path_xyz)]

@@ -5,15 +5,6 @@ import numpy as np
 __all__ = ["pole_plot", "lyapunov_plot", "step_plot"]
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def pole_plot(cert, path):
     """s-plane poles of the complete loop and z-plane poles of the sampled loop, designed ones marked.
 
@@ -24,9 +15,11 @@ def pole_plot(cert, path):
     path : str or os.PathLike
         PNG file to write.
     """
-    plt = _pyplot()
+    from matplotlib.figure import Figure
+
     full, sampled = cert.figures["full"], cert.figures["sampled"]
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.8), layout="constrained")
+    fig = Figure(figsize=(11, 4.8), layout="constrained")
+    left, right = fig.subplots(1, 2)
     colours = {"x": "tab:blue", "y": "tab:orange", "z": "tab:green"}
     left.scatter(full.poles.real, full.poles.imag, marker="x", color="0.4", label="complete loop")
     for axis, rows in full.designed.items():
@@ -72,7 +65,6 @@ def pole_plot(cert, path):
     right.grid(True, alpha=0.3)
     right.legend(fontsize=8)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def lyapunov_plot(cert, path):
@@ -89,10 +81,12 @@ def lyapunov_plot(cert, path):
     """
     from scipy.linalg import expm
 
-    plt = _pyplot()
+    from matplotlib.figure import Figure
+
     gains = cert.figures["gains"]
     m = gains.design.vehicle.mass
-    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
+    fig = Figure(figsize=(7, 4.2), layout="constrained")
+    ax = fig.subplots()
     t = np.linspace(0, 15, 600)
     for axis, g in gains.axes.items():
         a = np.array([[-g.kr / m, -g.ki / m], [1.0, 0.0]])
@@ -109,7 +103,6 @@ def lyapunov_plot(cert, path):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def step_plot(cert, path):
@@ -127,7 +120,8 @@ def step_plot(cert, path):
     from quadsym.response import outer_loop_responses
     from quadsym.simulation import run_loop
 
-    plt = _pyplot()
+    from matplotlib.figure import Figure
+
     gains = cert.figures["gains"]
     design = gains.design
     cfg = LoopConfig(design, "pid", rate=cert.rate)
@@ -136,7 +130,8 @@ def step_plot(cert, path):
     ideal = outer_loop_responses(gains)
     duration = ideal["x"]["t"][-1]
     periods = int(duration * cfg.rate)
-    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
+    fig = Figure(figsize=(7, 4.2), layout="constrained")
+    ax = fig.subplots()
     for k, axis in enumerate("xyz"):
         goal = ref.copy()
         goal[k] += step
@@ -152,4 +147,3 @@ def step_plot(cert, path):
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
