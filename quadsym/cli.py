@@ -8,46 +8,142 @@ traceback. This module imports neither SymPy, python-control nor matplotlib
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
-from .errors import QuadsymError
+from .errors import ParameterError, QuadsymError, _short_repr
 
 __all__ = ["main", "add_design_options", "design_from_args", "gains_table"]
+
+
+#: Inner (plant) rate of every command (Hz); --rate must divide it.
+_INNER_RATE = 500.0
+#: Longest --duration (s): an hour, beyond any micro-UAV battery; longer runs only exhaust memory.
+_MAX_DURATION = 3600.0
 
 
 class UsageError(QuadsymError):
     """Bad command-line usage (unknown option, missing value, ...)."""
 
+    def __init__(self, message, prog=None):
+        super().__init__(message)
+        self.prog = prog
+
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, no usage block
-        raise UsageError(message)
+        raise UsageError(message, prog=self.prog)
 
 
 def _number(option, text):
     try:
         value = float(text)
     except ValueError:
-        raise UsageError(f"{option} expects a number, got {text!r}") from None
+        raise UsageError(f"{option} expects a number, got {_short_repr(text)}") from None
     if not math.isfinite(value):
-        raise UsageError(f"{option} must be a finite number, got {text!r}")
+        raise UsageError(f"{option} must be a finite number, got {_short_repr(text)}")
     return value
 
 
-def _per_axis(option, text):
-    """'1.26' -> [1.26]*3; '1.26,1.22,1.0' -> x, y, z; anything else is an error."""
+def _positive_number(option, text, unit):
+    """A finite number > 0 from ``text`` (None stays None); errors name ``option``."""
+    from .params import _positive
+
+    return None if text is None else _positive(option, _number(option, text), unit)
+
+
+def _per_axis(option, text, unit=""):
+    """'1.26' -> [1.26]*3; '1.26,1.22,1.0' -> x, y, z, each > 0; anything else is an error."""
     if text is None:
         return None
     parts = [part.strip() for part in text.split(",")]
     if len(parts) not in (1, 3):
         raise UsageError(f"{option} takes 1 value or 3 comma-separated values (x,y,z), got {len(parts)}")
-    values = [_number(option, part) for part in parts]
+    values = [_positive_number(option, part, unit) for part in parts]
     return values * 3 if len(values) == 1 else values
 
 
+def _rate(text):
+    """--rate: a divisor of the inner rate, at least 1 Hz (at most 500 inner steps per outer step)."""
+    rate = _number("--rate", text)
+    steps = _INNER_RATE / rate if rate > 0 else 0.0
+    if not 1.0 <= rate <= _INNER_RATE or abs(steps - round(steps)) > 1e-9:
+        raise ParameterError("--rate", rate, f"a divisor of the inner rate {_INNER_RATE:g} Hz, from 1 to "
+                                             f"{_INNER_RATE:g} Hz")
+    return rate
+
+
+def _existing_ancestor(path):
+    """``path`` itself or its nearest ancestor that exists."""
+    path = Path(os.path.abspath(path))
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def _check_out(out, names=(), force=False, where=None):
+    """Fail before any work if directory ``out`` cannot take the files ``names``.
+
+    ``where``: the directory the files are staged in before they are renamed
+    into place (default: ``out`` itself, or its nearest existing ancestor).
+    """
+    from .flight_output import OutputExistsError
+
+    if not out:  # "" would silently mean the current directory
+        raise ParameterError("--out", out, "a directory name")
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise OutputExistsError(f"--out: {out!r} exists and is not a directory")
+    existing = [path / name for name in names if (path / name).exists()]
+    if existing and not force:
+        raise OutputExistsError(f"--out: {existing[0]} exists (use --force to overwrite)")
+    anchor = _existing_ancestor(path if where is None else where)
+    if not anchor.is_dir():
+        raise OutputExistsError(f"--out: cannot create {out!r}: {str(anchor)!r} is not a directory")
+    if not os.access(anchor, os.W_OK | os.X_OK):
+        raise OutputExistsError(f"--out: cannot write in {str(anchor)!r}: permission denied")
+
+
+def _write_staged(out, force, write):
+    """Write the files of ``write(directory)`` into ``out`` all at once, or nothing on failure.
+
+    ``write`` writes into an empty staging directory (beside or inside ``out``,
+    on the same file system) and returns ``{key: path}``; only when it is done
+    are the files renamed into place. Returns ``{key: path in out}``.
+    """
+    import shutil
+    import tempfile
+
+    from .flight_output import OutputExistsError
+
+    out = Path(out)
+    staging = Path(tempfile.mkdtemp(prefix=".quadsym-", dir=out if out.is_dir() else _existing_ancestor(out)))
+    try:
+        payload = staging / "out"
+        written = {key: Path(path).name for key, path in write(payload).items()}
+        if out.is_dir():
+            clash = [out / name for name in written.values() if (out / name).exists()]
+            if clash and not force:
+                raise OutputExistsError(f"--out: {clash[0]} exists (use --force to overwrite)")
+            for name in written.values():
+                os.replace(payload / name, out / name)
+        else:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(payload, out)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return {key: str(out / name) for key, name in written.items()}
+
+
 def add_design_options(parser):
-    """Add --vehicle/--design/--mass/--g/--wn/--zeta/--lam to an argparse parser."""
+    """Add --vehicle/--design/--mass/--g/--wn/--zeta/--lam to an argparse parser.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The parser (or subcommand parser) to add the options to.
+    """
     from .presets import preset_names
 
     source = parser.add_mutually_exclusive_group()
@@ -63,20 +159,38 @@ def add_design_options(parser):
 
 
 def design_from_args(args):
-    """The Design that parsed design options describe (raises QuadsymError)."""
+    """The Design that parsed design options describe.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed options of :func:`add_design_options` (strings, as typed).
+
+    Returns
+    -------
+    Design
+        The preset or design file, with the options' overrides.
+
+    Raises
+    ------
+    QuadsymError
+        A bad option value, an unknown vehicle or a bad design file; the
+        message names the option, key or file.
+    """
     from .designfile import load_design
     from .presets import preset
 
-    design = load_design(args.design) if args.design else preset(args.vehicle or "ardrone2")
-    mass = None if args.mass is None else _number("--mass", args.mass)
-    gravity = None if args.g is None else _number("--g", args.g)
     overrides = {
-        "mass": mass,
-        "gravity": gravity,
-        "wn": _per_axis("--wn", args.wn),
+        "mass": _positive_number("--mass", args.mass, "kg"),
+        "gravity": _positive_number("--g", args.g, "m/s^2"),
+        "wn": _per_axis("--wn", args.wn, "rad/s"),
         "zeta": _per_axis("--zeta", args.zeta),
-        "lam": _per_axis("--lam", args.lam),
+        "lam": _per_axis("--lam", args.lam, "1/s"),
     }
+    if args.design is not None:
+        design = load_design(args.design)
+    else:
+        design = preset("ardrone2" if args.vehicle is None else args.vehicle)
     if any(value is not None for value in overrides.values()):
         design = design.with_overrides(**overrides)
     return design
@@ -94,7 +208,18 @@ def _format_roots(roots):
 
 
 def gains_table(gains):
-    """The human-readable gains table `quadsym gains` prints."""
+    """The human-readable gains table `quadsym gains` prints.
+
+    Parameters
+    ----------
+    gains : DesignGains
+        Gains of a design (:func:`quadsym.design_gains`).
+
+    Returns
+    -------
+    str
+        The table, lines separated by newlines, without a final newline.
+    """
     vehicle = gains.design.vehicle
     lines = [
         f"design {gains.design.name}: m = {vehicle.mass:g} kg, g = {vehicle.gravity:g} m/s^2",
@@ -125,15 +250,26 @@ def _cmd_gains(args):
 
 
 def _cmd_simulate(args):
+    from .flight_output import flight_files
+    from .simulation import TRACK_START
+
+    design = design_from_args(args)
+    rate = _rate(args.rate)
+    duration = None if args.duration is None else _number("--duration", args.duration)
+    if duration is not None and not TRACK_START <= duration <= _MAX_DURATION:
+        raise ParameterError("--duration", duration, f"from {TRACK_START:g} s (when the path starts) to "
+                                                     f"{_MAX_DURATION:g} s")
+    noise = _number("--noise", args.noise)  # its range, and --drop-rate's, simulate() checks
+    drop = _number("--drop-rate", args.drop_rate)
+    if args.seed < 0:
+        raise ParameterError("--seed", args.seed, "an integer >= 0")
+    if args.out is not None:
+        names = [path.name for path in flight_files(".", args.scenario, args.controller).values()]
+        _check_out(args.out, names, args.force)
     from .flight_output import write_flight
     from .scenario_metrics import scenario_metrics
     from .simulation import simulate
 
-    design = design_from_args(args)
-    rate = _number("--rate", args.rate)
-    duration = None if args.duration is None else _number("--duration", args.duration)
-    noise = _number("--noise", args.noise)
-    drop = _number("--drop-rate", args.drop_rate)
     options = dict(rate=rate, duration=duration, noise_std=noise, drop_rate=drop, seed=args.seed, mixer=args.mixer,
                    motor_lag=not args.no_motor_lag)
     result = simulate(design, args.scenario, args.controller, backend=args.backend, **options)
@@ -143,7 +279,10 @@ def _cmd_simulate(args):
 
         python = simulate(design, args.scenario, args.controller, backend="python", **options)
         metrics["max_abs_diff_vs_python"] = float(np.max(np.abs(result.state - python.state)))
-    paths = write_flight(result, args.out, args.scenario, args.controller, args.force) if args.out else {}
+    paths = {}
+    if args.out is not None:
+        paths = _write_staged(args.out, args.force,
+                              lambda directory: write_flight(result, directory, args.scenario, args.controller))
     report = {
         "scenario": args.scenario,
         "controller": args.controller,
@@ -165,22 +304,21 @@ def _cmd_simulate(args):
 
 
 def _cmd_verify(args):
-    from .verify.certificate import certify, write_certificate
-
     design = design_from_args(args)
-    rate = _number("--rate", args.rate)
+    rate = _rate(args.rate)
     lag = _number("--attitude-lag", args.attitude_lag)
     if lag < 0:
         raise UsageError(f"--attitude-lag must be >= 0 (s), got {args.attitude_lag!r}")
-    if args.out:
-        from .flight_output import OutputExistsError
+    if args.out is not None:
         from .verify.certificate import CERTIFICATE_FILES
 
-        existing = [name for name in CERTIFICATE_FILES if (Path(args.out) / name).exists()]
-        if existing and not args.force:
-            raise OutputExistsError(f"--out: {Path(args.out) / existing[0]} exists (use --force to overwrite)")
+        _check_out(args.out, CERTIFICATE_FILES, args.force)
+    from .verify.certificate import certify, write_certificate
+
     cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights)
-    paths = write_certificate(cert, args.out, force=args.force) if args.out else {}
+    paths = {}
+    if args.out is not None:
+        paths = _write_staged(args.out, args.force, lambda directory: write_certificate(cert, directory))
     report = cert.to_dict()
     if args.json:
         print(json.dumps({"passed": report["passed"], "claims": report["claims"], "margins": report["margins"],
@@ -198,11 +336,15 @@ def _cmd_verify(args):
 
 
 def _cmd_export_c(args):
+    design = design_from_args(args)
+    rate = _rate(args.rate)
+    _check_out(args.out, where=Path(os.path.abspath(args.out)).parent)  # export_c stages beside DIR
+    target, here = Path(args.out).resolve(), Path.cwd().resolve()
+    if target == here or target in here.parents:  # export_c removes DIR before renaming the export into place
+        raise ParameterError("--out", args.out, "a directory that does not contain the current directory")
     from .export_c import export_c
 
-    design = design_from_args(args)
-    files = export_c(design, args.out, law=args.law, precision=args.precision, force=args.force,
-                     rate=_number("--rate", args.rate))
+    files = export_c(design, args.out, law=args.law, precision=args.precision, force=args.force, rate=rate)
     for path in files:
         print(path)
     return 0
@@ -260,16 +402,28 @@ def _build_parser():
 
 
 def main(argv=None):
-    """Run the CLI; return the exit code (0 ok, 2 bad input)."""
+    """Run the CLI.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments without the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit code: 0 done, 1 a verification claim failed, 2 bad input (one
+        line on stderr names what is wrong; nothing is written).
+    """
     parser = _build_parser()
     command = "quadsym"
     try:
         args = parser.parse_args(argv)
         command = f"quadsym {args.command}"
         return args.run(args)
-    except QuadsymError as exc:
+    except (QuadsymError, OSError) as exc:  # OSError: a file that cannot be read or written
+        if isinstance(exc, BrokenPipeError):
+            return 0
         message = " ".join(str(exc).split())  # one line, whatever the message held
-        print(f"{command}: error: {message}", file=sys.stderr)
+        print(f"{getattr(exc, 'prog', None) or command}: error: {message}", file=sys.stderr)
         return 2
-    except BrokenPipeError:
-        return 0

@@ -88,7 +88,10 @@ class LoopConfig:
     def __init__(self, design, controller="pid", rate=100.0, inner_rate=500.0, mixer="exact", motor_lag=True,
                  tilt_limit=math.pi / 6, reference_jumps="compensate", faults=None):
         from .faults import NO_FAULTS, Faults
-        from .params import _positive
+        from .params import Design, _positive
+
+        if not isinstance(design, Design):
+            raise ParameterError("design", design, "a quadsym.Design (e.g. quadsym.preset('ardrone2'))")
 
         if controller not in ("pid", "backstepping"):
             raise ParameterError("controller", controller, "'pid' or 'backstepping'")
@@ -101,6 +104,8 @@ class LoopConfig:
         steps = inner_rate / rate
         if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
             raise ParameterError("rate", rate, f"a divisor of the inner rate {inner_rate:g} Hz")
+        if steps > 500:  # each outer period is unrolled into the SX graph
+            raise ParameterError("rate", rate, f"at least {inner_rate / 500:g} Hz (500 inner steps per period)")
         v = design.vehicle
         if v.max_rotor_speed <= v.hover_rotor_speed:
             raise ParameterError("max_rotor_speed", v.max_rotor_speed,

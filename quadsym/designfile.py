@@ -24,16 +24,18 @@ all axes or a list of three for x, y, z)::
 Unknown keys are errors (a mistyped key must not be silently ignored).
 """
 
+import os
 import tomllib
 from dataclasses import replace
 from pathlib import Path
 
-from .errors import DesignFileError, QuadsymError
+from .errors import DesignFileError, QuadsymError, UnknownPresetError
 from .params import AXES, AxisDesign, Design, Vehicle
 from .presets import preset
 
 __all__ = ["load_design", "design_from_mapping"]
 
+_MAX_FILE_BYTES = 1 << 20  # a design file is a few hundred bytes; refuse to read a huge one
 _TOP_KEYS = {"name", "preset", "vehicle", "design"}
 _VEHICLE_KEYS = {
     "mass": "mass",
@@ -81,6 +83,9 @@ def design_from_mapping(data, source="design"):
     Returns
     -------
     Design
+        The validated design: a preset's values overridden by the mapping's,
+        or, without ``preset``, the mapping's own (lam defaults to
+        :func:`quadsym.params.default_lam` when wn or zeta is given).
 
     Raises
     ------
@@ -95,12 +100,15 @@ def design_from_mapping(data, source="design"):
     _check_keys("vehicle", vehicle_table, _VEHICLE_KEYS, source)
     _check_keys("design", design_table, _DESIGN_KEYS, source)
     name = data.get("name", "")
-    if not isinstance(name, str):
-        raise DesignFileError(f"{source}: name must be a string")
+    if not isinstance(name, str) or ("name" in data and not name):
+        raise DesignFileError(f"{source}: name must be a non-empty string, got {name!r}")
 
     try:
         if "preset" in data:
-            base = preset(data["preset"])
+            try:
+                base = preset(data["preset"])
+            except UnknownPresetError as exc:  # name the key: the message speaks of the vehicle
+                raise DesignFileError(f"{source}: preset: {exc}") from None
             fields = {_VEHICLE_KEYS[k]: v for k, v in vehicle_table.items()}
             vehicle = replace(base.vehicle, name=name or base.vehicle.name, **fields)
             axes = base.axes
@@ -146,6 +154,7 @@ def load_design(path):
     Returns
     -------
     Design
+        The design it describes (see :func:`design_from_mapping`).
 
     Raises
     ------
@@ -153,17 +162,33 @@ def load_design(path):
         Missing or unreadable file, malformed TOML, unknown or missing keys,
         or values out of range.
     """
-    path = Path(path)
     try:
-        text = path.read_bytes().decode("utf-8")
+        name = os.fsdecode(path)
+    except TypeError:
+        raise DesignFileError(f"design file must be a path (str or os.PathLike), got {type(path).__name__}") from None
+    if not name:
+        raise DesignFileError("design file name is empty")
+    path = Path(name)
+    try:
+        if path.is_dir():
+            raise IsADirectoryError
+        if path.exists() and not path.is_file():  # a device or FIFO: could block or never end
+            raise DesignFileError(f"design file {str(path)!r} is not a regular file")
+        with path.open("rb") as stream:
+            raw = stream.read(_MAX_FILE_BYTES + 1)
+        if len(raw) > _MAX_FILE_BYTES:
+            raise DesignFileError(f"design file {str(path)!r} is larger than {_MAX_FILE_BYTES} bytes")
+        text = raw.decode("utf-8")
     except FileNotFoundError:
         raise DesignFileError(f"design file {str(path)!r} does not exist") from None
     except IsADirectoryError:
         raise DesignFileError(f"design file {str(path)!r} is a directory") from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except (OSError, ValueError) as exc:  # ValueError: not UTF-8, or a NUL byte in the name
+        if isinstance(exc, DesignFileError):
+            raise
         raise DesignFileError(f"design file {str(path)!r} cannot be read: {exc}") from None
     try:
         data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DesignFileError(f"design file {str(path)!r} is not valid TOML: {exc}") from None
+    except (ValueError, RecursionError) as exc:  # TOMLDecodeError, an int beyond 4300 digits, deep nesting
+        raise DesignFileError(f"design file {str(path)!r} is not valid TOML: {exc or type(exc).__name__}") from None
     return design_from_mapping(data, source=f"design file {str(path)!r}")

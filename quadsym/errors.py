@@ -15,6 +15,18 @@ class QuadsymError(ValueError):
 class ParameterError(QuadsymError):
     """A parameter has a value outside what is allowed.
 
+    The message reads ``"{parameter} must be {allowed}, got {value!r}"``, the repr
+    cut to 80 characters.
+
+    Parameters
+    ----------
+    parameter : str
+        Name of the offending parameter, as the user spelled it.
+    value : object
+        The rejected value.
+    allowed : str
+        Description of what is allowed, with the unit where there is one.
+
     Attributes
     ----------
     parameter : str
@@ -29,7 +41,16 @@ class ParameterError(QuadsymError):
         self.parameter = parameter
         self.value = value
         self.allowed = allowed
-        super().__init__(f"{parameter} must be {allowed}, got {value!r}")
+        super().__init__(f"{parameter} must be {allowed}, got {_short_repr(value)}")
+
+
+def _short_repr(value, limit=80):
+    """``repr(value)``, cut to ``limit`` characters (a hostile value must not make a page-long message)."""
+    try:
+        text = repr(value)
+    except ValueError:  # an int beyond Python's digit limit for str()
+        return f"<int of {value.bit_length()} bits>" if isinstance(value, int) else f"<{type(value).__name__}>"
+    return text if len(text) <= limit else f"{text[:limit - 3]}..."
 
 
 class DesignFileError(QuadsymError):

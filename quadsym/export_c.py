@@ -300,7 +300,13 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         raise ParameterError("--law", law, "'pid' or 'backstepping'")
     if precision not in ("double", "float"):
         raise ParameterError("--precision", precision, "'double' or 'float'")
+    if not str(out):
+        raise ExportError("--out: '' is not a directory name")
     out = Path(out)
+    here = Path.cwd().resolve()
+    if out.resolve() == here or out.resolve() in here.parents:
+        # with force the directory is replaced: never the one we stand in, or one containing it
+        raise ExportError(f"--out: {str(out)!r} is the current directory or contains it; choose a new directory")
     if out.exists() and not out.is_dir():
         raise ExportError(f"--out: {str(out)!r} exists and is not a directory")
     if out.is_dir() and any(out.iterdir()) and not force:

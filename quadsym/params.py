@@ -26,10 +26,22 @@ def _positive(name, value, unit):
     allowed = f"a finite number > 0 ({unit})" if unit else "a finite number > 0"
     if isinstance(value, bool) or not isinstance(value, Real):
         raise ParameterError(name, value, allowed)
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # an int (or Fraction) too large for a float
+        raise ParameterError(name, value, allowed) from None
     if not math.isfinite(value) or value <= 0.0:
         raise ParameterError(name, value, allowed)
     return value
+
+
+def _three(name, values):
+    """``values`` as a list of 3 (x, y, z), or None; anything else raises."""
+    if values is None:
+        return None
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__len__") or len(values) != 3:
+        raise ParameterError(name, values, "three numbers (x, y, z)")
+    return list(values)
 
 
 def default_lam(natural_frequency, damping_ratio):
@@ -57,9 +69,12 @@ def default_lam(natural_frequency, damping_ratio):
     float
         lambda (1/s).
     """
+    natural_frequency = _positive("wn", natural_frequency, "rad/s")
+    damping_ratio = _positive("zeta", damping_ratio, "")
     if damping_ratio < 1.0:
         return damping_ratio * natural_frequency
-    return natural_frequency * (damping_ratio - math.sqrt(damping_ratio**2 - 1.0))
+    # wn (zeta - sqrt(zeta^2 - 1)) written without cancellation or overflow of zeta^2
+    return natural_frequency / (damping_ratio + math.sqrt(damping_ratio - 1.0) * math.sqrt(damping_ratio + 1.0))
 
 
 @dataclass(frozen=True)
@@ -135,7 +150,11 @@ class Vehicle:
         else:
             set_(self, "max_rotor_speed", _positive("max_rotor_speed", self.max_rotor_speed, "rad/s"))
         lag = self.motor_time_constant
-        if isinstance(lag, bool) or not isinstance(lag, Real) or not math.isfinite(lag) or lag < 0:
+        try:
+            valid = not isinstance(lag, bool) and isinstance(lag, Real) and math.isfinite(lag) and lag >= 0
+        except OverflowError:  # an int too large for a float
+            valid = False
+        if not valid:
             raise ParameterError("motor_time_constant", lag, "a finite number >= 0 (s)")
         set_(self, "motor_time_constant", float(lag))
 
@@ -145,7 +164,16 @@ class Vehicle:
         return math.sqrt(self.mass * self.gravity / (4.0 * self.thrust_factor))
 
     def to_dict(self):
-        """Plain-JSON view of the numbers (SI units)."""
+        """Plain-JSON view of the numbers (SI units).
+
+        Returns
+        -------
+        dict
+            ``name``, ``mass`` (kg), ``g`` (m/s^2), ``arm_length`` (m),
+            ``thrust_factor`` (N s^2), ``drag_factor`` (N m s^2), ``inertia``
+            (list of 3, kg m^2), ``max_rotor_speed`` (rad/s) and
+            ``motor_time_constant`` (s).
+        """
         return {
             "name": self.name,
             "mass": self.mass,
@@ -207,6 +235,7 @@ class Design:
     Parameters
     ----------
     vehicle : Vehicle
+        The rigid vehicle: mass, arm, rotor factors, inertia.
     x, y, z : AxisDesign
         Per-axis designs. x is driven by pitch, y by roll, z by thrust.
     name : str, optional
@@ -251,15 +280,22 @@ class Design:
             New mass (kg).
         gravity : float, optional
             New g (m/s^2).
-        wn, zeta, lam : sequence of 3 floats, optional
-            New per-axis values (x, y, z). When wn or zeta is given and lam
-            is not, lam is recomputed from the new values by
-            :func:`default_lam`: the old lam was chosen for the old poles.
+        wn : sequence of 3 floats, optional
+            New per-axis natural frequencies (x, y, z) (rad/s).
+        zeta : sequence of 3 floats, optional
+            New per-axis damping ratios (x, y, z) (dimensionless).
+        lam : sequence of 3 floats, optional
+            New per-axis sliding-surface weights lambda (x, y, z) (1/s).
+            When wn or zeta is given and lam is not, lam is recomputed from
+            the new values by :func:`default_lam`: the old lam was chosen
+            for the old poles.
 
         Returns
         -------
         Design
+            A new design; this one is unchanged (it is frozen).
         """
+        wn, zeta, lam = (_three(name, values) for name, values in (("wn", wn), ("zeta", zeta), ("lam", lam)))
         vehicle = self.vehicle
         if mass is not None or gravity is not None:
             vehicle = replace(

@@ -32,12 +32,36 @@ def integrator_initial_condition(e0, lam):
     list of 3 floats
         sigma(0) per axis (m s).
 
+    Raises
+    ------
+    quadsym.ParameterError
+        If ``e0`` or ``lam`` is not three finite numbers, or a lambda is not > 0.
+
     Examples
     --------
     >>> integrator_initial_condition([1.0, 0.0, -0.5], [0.5, 0.5, 1.0])
     [-2.0, -0.0, 0.5]
     """
-    return [-float(a) / float(b) for a, b in zip(e0, lam)]
+    from .errors import ParameterError
+    from .params import _positive
+
+    def three(name, values):
+        if isinstance(values, (str, bytes)) or not hasattr(values, "__len__") or len(values) != 3:
+            raise ParameterError(name, values, "three numbers (x, y, z)")
+        return values
+
+    lam = [_positive(f"lam[{k}]", v, "1/s") for k, v in enumerate(three("lam", lam))]
+    e0 = three("e0", e0)
+    out = []
+    for k, (a, b) in enumerate(zip(e0, lam)):
+        try:
+            a = float(a)
+        except (TypeError, ValueError, OverflowError):
+            raise ParameterError(f"e0[{k}]", a, "a finite number (m)") from None
+        if a != a or abs(a) == float("inf"):
+            raise ParameterError(f"e0[{k}]", a, "a finite number (m)")
+        out.append(-a / b)
+    return out
 
 
 @lru_cache(maxsize=None)

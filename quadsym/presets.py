@@ -100,7 +100,13 @@ PRESETS = {"ardrone2": _ARDRONE2_DESIGN, "crazyflie": _CRAZYFLIE_DESIGN}
 
 
 def preset_names():
-    """Names of the embedded designs, sorted."""
+    """Names of the embedded designs, sorted.
+
+    Returns
+    -------
+    list of str
+        The keys of :data:`PRESETS`, e.g. ``["ardrone2", "crazyflie"]``.
+    """
     return sorted(PRESETS)
 
 
@@ -115,6 +121,7 @@ def preset(name="ardrone2"):
     Returns
     -------
     Design
+        The embedded design (shared, immutable).
 
     Raises
     ------

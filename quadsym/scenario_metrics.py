@@ -49,6 +49,11 @@ def scenario_metrics(result, scenario):
     if isinstance(trajectory, GoalPoints):
         window = (window[0], window[0] + trajectory.duration)
     mask = window_mask(result.t, window)
+    if not mask.any():
+        from .errors import ParameterError
+
+        raise ParameterError("result", f"a flight of {result.t[-1]:g} s", f"a flight that reaches PATH_TRACK "
+                             f"(at {window[0]:g} s)")
     errors = error_norms(result.position[mask], result.desired_position[mask])
     out = {
         "err_percent": err_percent(result.t, result.position, result.desired_position, window),

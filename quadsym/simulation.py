@@ -237,7 +237,14 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     from .params import _positive
     from .trajectories import scenario_trajectory
 
+    from numbers import Integral, Real
+
     cfg = LoopConfig(design, controller, rate, inner_rate, mixer, motor_lag, tilt_limit, reference_jumps, faults)
+    for name, value, unit in (("noise_std", noise_std, "m"), ("drop_rate", drop_rate, "-")):
+        if isinstance(value, bool) or not isinstance(value, Real):
+            raise ParameterError(name, value, f"a number ({unit})")
+    if isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0:
+        raise ParameterError("seed", seed, "an integer >= 0")
     if backend not in ("python", "c"):
         raise ParameterError("backend", backend, "'python' or 'c'")
     if backend == "c" and (noise_std > 0 or drop_rate > 0 or cfg.faults.any):
@@ -253,6 +260,8 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     if duration is None:
         duration = land_at + 4.0
     duration = _positive("duration", duration, "s")
+    if duration * rate > 1e7:  # ten million samples: beyond that only memory runs out
+        raise ParameterError("duration", duration, f"at most {1e7 / rate:g} s at {rate:g} Hz")
     if not (0.0 <= drop_rate < 1.0) or not math.isfinite(drop_rate):
         raise ParameterError("drop_rate", drop_rate, "a probability in [0, 1)")
     if not (noise_std >= 0.0) or not math.isfinite(noise_std):

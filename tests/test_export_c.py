@@ -243,3 +243,16 @@ def test_simulate_backend_c(quadsym_exe):
     noisy = subprocess.run([quadsym_exe, "simulate", "--backend", "c", "--noise", "0.01"], capture_output=True,
                            text=True, timeout=120)
     assert noisy.returncode == 2 and "backend" in noisy.stderr
+
+
+@pytest.mark.parametrize("out", ["", ".", "..", "work/..", "/"])
+def test_export_never_replaces_the_current_directory(tmp_path, monkeypatch, out):
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "keep.txt").write_text("mine\n")
+    monkeypatch.chdir(work)
+    with pytest.raises(ExportError, match="--out"):
+        export_c(preset("ardrone2"), out if out != "work/.." else str(tmp_path / "work" / ".."), force=True,
+                 check=False)
+    assert (work / "keep.txt").read_text() == "mine\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["work"]

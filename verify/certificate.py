@@ -132,10 +132,16 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     from .full_loop import full_loop_poles, sampled_loop_poles
     from .lyapunov import along_flight, check_error_dynamics
 
-    rate = _positive("rate", rate, "Hz")
-    if not (attitude_lag >= 0 and math.isfinite(attitude_lag)):
-        from quadsym.errors import ParameterError
+    from numbers import Real
 
+    from quadsym.errors import ParameterError
+    from quadsym.params import Design
+
+    if not isinstance(design, Design):
+        raise ParameterError("design", design, "a quadsym.Design (e.g. quadsym.preset('ardrone2'))")
+    rate = _positive("rate", rate, "Hz")
+    if isinstance(attitude_lag, bool) or not isinstance(attitude_lag, Real) or not (
+            attitude_lag >= 0 and math.isfinite(attitude_lag)):
         raise ParameterError("attitude_lag", attitude_lag, "a finite number >= 0 (s)")
     cfg = LoopConfig(design, "pid", rate=rate)
     gains = gains or design_gains(design)
@@ -282,6 +288,8 @@ def write_certificate(cert, out, force=False):
     from .certificate_plots import lyapunov_plot, pole_plot, step_plot
 
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise OutputExistsError(f"--out: {str(out)!r} exists and is not a directory")
     files = {name: out / name for name in CERTIFICATE_FILES}
     existing = [str(p) for p in files.values() if p.exists()]
     if existing and not force:
