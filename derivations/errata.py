@@ -9,7 +9,6 @@ at the top of the repository is generated from this list::
 and a test keeps the two in step. Later work adds its entries here.
 """
 
-import argparse
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -302,7 +301,9 @@ def main(argv=None):
     int
         Exit status: 0, or 1 when ``--check`` finds the file stale.
     """
-    parser = argparse.ArgumentParser(prog="python -m quadsym.derivations.errata")
+    from quadsym.cli import ModuleParser
+
+    parser = ModuleParser(prog="python -m quadsym.derivations.errata")
     parser.add_argument("--out", default="ERRATA.md", help="file to write (default ERRATA.md)")
     parser.add_argument("--check", action="store_true", help="exit 1 if the file differs from the record")
     args = parser.parse_args(argv)

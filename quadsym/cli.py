@@ -14,8 +14,11 @@ from pathlib import Path
 
 from .errors import ParameterError, QuadsymError, _short_repr
 
-__all__ = ["main", "add_design_options", "design_from_args", "gains_table"]
+__all__ = ["main", "add_design_options", "design_from_args", "gains_table", "ModuleParser"]
 
+
+#: The fault cases of ``quadsym.fault_cases.FAULT_CASES`` (not imported here: `quadsym gains` starts fast).
+_FAULT_NAMES = "packet_loss, sensor_noise, weak_rotor, heavy, light, gust, position_outage"
 
 #: Inner (plant) rate of every command (Hz); --rate must divide it.
 _INNER_RATE = 500.0
@@ -29,6 +32,26 @@ class UsageError(QuadsymError):
     def __init__(self, message, prog=None):
         super().__init__(message)
         self.prog = prog
+
+
+class ModuleParser(argparse.ArgumentParser):
+    """The parser of the ``python -m quadsym.*`` entry points: a usage error is one line on stderr, exit 2.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        As for :class:`argparse.ArgumentParser`.
+    """
+
+    def error(self, message):
+        """Print ``message`` as one line and exit 2.
+
+        Parameters
+        ----------
+        message : str
+            argparse's error text.
+        """
+        self.exit(2, f"{self.prog}: error: {' '.join(str(message).split())}\n")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -272,6 +295,18 @@ def _cmd_simulate(args):
 
     options = dict(rate=rate, duration=duration, noise_std=noise, drop_rate=drop, seed=args.seed, mixer=args.mixer,
                    motor_lag=not args.no_motor_lag)
+    if args.fault is not None:
+        from .fault_cases import fault_case_kwargs
+
+        try:
+            fault = fault_case_kwargs(design, args.fault)
+        except ParameterError:
+            raise ParameterError("--fault", args.fault, "one of " + _FAULT_NAMES) from None
+        clash = [("--noise", "noise_std"), ("--drop-rate", "drop_rate")]
+        for option, key in clash:
+            if key in fault and options[key] != 0:
+                raise ParameterError(option, options[key], f"0 with --fault {args.fault} (it sets {key} itself)")
+        options.update(fault)
     result = simulate(design, args.scenario, args.controller, backend=args.backend, **options)
     metrics = scenario_metrics(result, args.scenario)
     if args.backend == "c":
@@ -370,6 +405,7 @@ def _build_parser():
     sim.add_argument("--noise", default="0", metavar="M", help="position noise standard deviation (m)")
     sim.add_argument("--drop-rate", default="0", metavar="P", help="probability of a lost position packet")
     sim.add_argument("--seed", type=int, default=0, help="seed of noise and packet loss")
+    sim.add_argument("--fault", metavar="NAME", help=f"fly with a fault case of quadsym.fault_cases: {_FAULT_NAMES}")
     sim.add_argument("--mixer", choices=("exact", "linear"), default="exact")
     sim.add_argument("--no-motor-lag", action="store_true", help="rotors follow their commands instantly")
     sim.add_argument("--backend", choices=("python", "c"), default="python",

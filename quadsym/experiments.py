@@ -6,7 +6,6 @@ Writes ``experiments.json``, ``experiments.md`` (the comparison with the
 paper's numbers) and, per flight, the CSV and the figures like Figs. 8-13.
 """
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -180,7 +179,10 @@ def main(argv=None):
     from .cli import add_design_options, design_from_args
     from .errors import QuadsymError
 
-    parser = argparse.ArgumentParser(prog="python -m quadsym.experiments", description=__doc__.splitlines()[0])
+    from .cli import ModuleParser
+
+
+    parser = ModuleParser(prog="python -m quadsym.experiments", description=__doc__.splitlines()[0])
     add_design_options(parser)
     parser.add_argument("--out", metavar="DIR", default="out/paper")
     parser.add_argument("--force", action="store_true", help="overwrite existing files")

@@ -313,7 +313,6 @@ def main(argv=None):
     int
         Exit code: 0 when every promise holds, 1 when one fails, 2 on bad input.
     """
-    import argparse
     import json
     import shutil
     import sys
@@ -324,7 +323,10 @@ def main(argv=None):
     from .errors import QuadsymError
     from .fault_plots import fault_plot
 
-    parser = argparse.ArgumentParser(prog="python -m quadsym.fault_cases", description=main.__doc__.splitlines()[0])
+    from .cli import ModuleParser
+
+
+    parser = ModuleParser(prog="python -m quadsym.fault_cases", description=main.__doc__.splitlines()[0])
     add_design_options(parser)
     parser.add_argument("--controller", choices=("pid", "backstepping"), default="pid")
     parser.add_argument("--out", metavar="DIR", default="out/faults")

@@ -3,7 +3,6 @@
     python -m quadsym.report --out out [--vehicle NAME | --design FILE ...]
 """
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -191,7 +190,10 @@ def main(argv=None):
     from .errors import QuadsymError
     from .gains import design_gains
 
-    parser = argparse.ArgumentParser(prog="python -m quadsym.report", description=__doc__.splitlines()[0])
+    from .cli import ModuleParser
+
+
+    parser = ModuleParser(prog="python -m quadsym.report", description=__doc__.splitlines()[0])
     add_design_options(parser)
     parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out)")
     args = parser.parse_args(argv)

@@ -231,3 +231,28 @@ def test_fault_report_command_writes_atomically_and_refuses_to_overwrite(tmp_pat
     assert again.returncode == 2 and len(again.stderr.splitlines()) == 1 and "--force" in again.stderr
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["faults"]  # no staging directory left behind
+
+
+def test_simulate_command_flies_a_fault_case(quadsym_exe, clean_env, pid_runs):
+    import json
+    import subprocess
+
+    from quadsym.cli import _FAULT_NAMES
+
+    assert _FAULT_NAMES.split(", ") == list(FAULT_CASES)  # the CLI's help lists exactly the cases
+    done = subprocess.run([quadsym_exe, "simulate", "--fault", "gust", "--json"], capture_output=True, text=True,
+                          env=clean_env, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["err_percent"] == pytest.approx(pid_runs["gust"].metrics["err_percent"], rel=1e-9)
+    clash = subprocess.run([quadsym_exe, "simulate", "--fault", "packet_loss", "--drop-rate", "0.2"],
+                           capture_output=True, text=True, env=clean_env, timeout=300)
+    assert clash.returncode == 2 and "--drop-rate" in clash.stderr and len(clash.stderr.splitlines()) == 1
+
+
+def test_simulate_command_rejects_an_unknown_fault(quadsym_exe, clean_env, tmp_path):
+    import subprocess
+
+    done = subprocess.run([quadsym_exe, "simulate", "--fault", "nosuch", "--out", "o"], capture_output=True, text=True,
+                          env=clean_env, cwd=tmp_path, timeout=300)
+    assert done.returncode == 2 and len(done.stderr.splitlines()) == 1
+    assert "--fault" in done.stderr and "gust" in done.stderr and not any(tmp_path.iterdir())

@@ -634,3 +634,19 @@ def test_api_unknown_keyword_is_type_error(call, hostile_dir):
 
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(pytest.main([__file__, "-q"]))
+
+
+@pytest.mark.parametrize("module", ["quadsym.experiments", "quadsym.fault_cases", "quadsym.report",
+                                    "quadsym.verify.roots", "quadsym.derivations.errata"])
+@pytest.mark.parametrize("argv, name", [(["--bogus"], "--bogus"), (["--wn", "nan"], "--wn"),
+                                        (["--vehicle", "nosuch"], "nosuch")])
+def test_module_entry_points_fail_in_one_line(module, argv, name, tmp_path, clean_env):
+    import sys
+
+    if module == "quadsym.derivations.errata" and argv[0] != "--bogus":
+        pytest.skip("the errata record takes no design options")
+    done = subprocess.run([sys.executable, "-m", module, *argv, "--out", str(tmp_path / "o")], capture_output=True,
+                          text=True, env=clean_env, cwd=tmp_path, timeout=300)
+    lines = done.stderr.splitlines()
+    assert done.returncode == 2 and len(lines) == 1 and name in lines[0] and "Traceback" not in done.stderr, done.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

@@ -8,7 +8,6 @@ numerically from the gains and compared with the design's -lambda and
 Run ``python -m quadsym.verify.roots [--vehicle NAME | --design FILE] [--out DIR] [--json]``.
 """
 
-import argparse
 import itertools
 import json
 import sys
@@ -83,7 +82,10 @@ def main(argv=None):
     from quadsym.cli import add_design_options, design_from_args
     from quadsym.errors import QuadsymError
 
-    parser = argparse.ArgumentParser(prog="python -m quadsym.verify.roots", description=__doc__.splitlines()[0])
+    from quadsym.cli import ModuleParser
+
+
+    parser = ModuleParser(prog="python -m quadsym.verify.roots", description=__doc__.splitlines()[0])
     add_design_options(parser)
     parser.add_argument("--out", metavar="DIR", help="write roots.json and poles.png here")
     parser.add_argument("--json", action="store_true", help="print the claims as JSON")
