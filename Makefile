@@ -23,6 +23,7 @@ demo: $(STAMP)
 	$(BIN)/quadsym gains --json > $(OUT)/gains.json
 	$(BIN)/python -m quadsym.verify.roots --out $(OUT)
 	$(BIN)/python -m quadsym.derivations.errata --check
+	$(BIN)/python -m quadsym.derivations.errata --out $(OUT)/ERRATA.md
 	$(BIN)/quadsym verify --out $(OUT)/certificate --force
 	$(BIN)/python -m quadsym.experiments --out $(OUT)/paper --force > /dev/null
 	$(BIN)/python -m quadsym.fault_cases --out $(OUT)/faults --force > /dev/null

@@ -70,7 +70,8 @@ def write_report(gains, out):
         *_faults_section(out),
         "## Errata",
         "",
-        "Where the implementation departs from the printed paper: [ERRATA.md](../ERRATA.md).",
+        "Where the implementation departs from the printed paper, each entry with the test that shows it: "
+        + ("[ERRATA.md](ERRATA.md)." if (out / "ERRATA.md").exists() else "ERRATA.md in the repository."),
         "",
     ]
     path = out / "report.md"
