@@ -28,7 +28,7 @@ TARGET = 500.0
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--repeats", type=int, default=3, help="runs of the (slow) NumPy loop")
     args = parser.parse_args(argv)
     design = preset("ardrone2")
     cfg = LoopConfig(design, "pid")
@@ -39,13 +39,13 @@ def main(argv=None):
     s0 = initial_loop_state(cfg, x0, np.zeros(3))
     run_loop(cfg, s0, refs)  # build and compile once, outside the timing
     quadsym_times = []
-    for _ in range(args.repeats):
+    for _ in range(50 * args.repeats):  # a run takes milliseconds: many, so that the median is steady
         start = time.perf_counter()
         states, _ = run_loop(cfg, s0, refs)
         quadsym_times.append(time.perf_counter() - start)
     loop = NumpyLoop(design)
     numpy_times = []
-    for _ in range(max(1, args.repeats // 3)):
+    for _ in range(max(1, args.repeats)):
         start = time.perf_counter()
         reference = loop.run(x0, np.zeros(3), refs)
         numpy_times.append(time.perf_counter() - start)

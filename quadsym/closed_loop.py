@@ -393,8 +393,9 @@ def outer_period_function(cfg):
         ``dropped`` (0: the packet arrived; 1: it was lost, the last position
         and velocity are reused; 2: the position link is down, altitude and
         velocity come from the vehicle's own sensors and x, y are dead-reckoned
-        from the last estimate, see ``quadsym.faults``), motors on (0/1) and an external force on the
-        body held over the period (3, N, Earth frame).
+        from the last estimate, see ``quadsym.faults``; only with an outage among
+        the faults), motors on (0/1) and an external force on the body held over
+        the period (3, N, Earth frame; used only with a gust among the faults).
     """
     import casadi as ca
 
@@ -406,16 +407,20 @@ def outer_period_function(cfg):
     force = ca.SX.sym("force", 3)
     x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
     fresh = x[0:6] + noise
-    # link down: dead-reckon x, y from the last estimate with the onboard velocity (trapezoidal rule)
-    period = 1.0 / cfg.rate
-    onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
-    measured = ca.if_else(dropped > 1.5, onboard, ca.if_else(dropped > 0.5, last, fresh))
+    measured = ca.if_else(dropped > 0.5, last, fresh)
+    if cfg.faults.position_outage is not None:
+        # link down: dead-reckon x, y from the last estimate with the onboard velocity (trapezoidal rule)
+        period = 1.0 / cfg.rate
+        onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
+        measured = ca.if_else(dropped > 1.5, onboard, measured)
     cmd, integ_next, _ = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
+    # the force input is always there; the plant only uses it when the faults have a gust (else it is 0)
+    pushed = cfg.faults.gust is not None
     step = plant_step(cfg.plant_vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag, cfg.faults.rotor_efficiency,
-                      external_force=True)
+                      external_force=pushed)
     for _ in range(cfg.inner_steps):
         omega_cmd, att = inner_update(cfg, x, att, cmd, active=motors_on)
-        x = step(x, motors_on * omega_cmd, force)
+        x = step(x, motors_on * omega_cmd, force) if pushed else step(x, motors_on * omega_cmd)
     s_next = ca.vertcat(x, att, integ_next, measured, ref[0:3])
     return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on, force], [s_next, cmd],
                        ["s", "ref", "noise", "dropped", "motors_on", "force"], ["s_next", "command"], {"cse": True})
