@@ -41,7 +41,30 @@ class ModuleParser(argparse.ArgumentParser):
     ----------
     *args, **kwargs
         As for :class:`argparse.ArgumentParser`.
+    design_options : bool, optional
+        Add the design options of ``quadsym gains`` (:func:`add_design_options`). Default False.
     """
+
+    def __init__(self, *args, design_options=False, **kwargs):
+        super().__init__(*args, **kwargs)
+        if design_options:
+            add_design_options(self)
+
+    def fail(self, exc):
+        """Report ``exc`` as one line on stderr; the exit code to return (2).
+
+        Parameters
+        ----------
+        exc : Exception
+            The error (a :class:`quadsym.QuadsymError`), its message on one line.
+
+        Returns
+        -------
+        int
+            2.
+        """
+        print(f"{self.prog}: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
 
     def error(self, message):
         """Print ``message`` as one line and exit 2.

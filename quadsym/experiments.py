@@ -7,7 +7,6 @@ paper's numbers) and, per flight, the CSV and the figures like Figs. 8-13.
 """
 
 import json
-import sys
 from pathlib import Path
 
 __all__ = ["PAPER", "FLIGHTS", "run_experiments", "experiments_markdown", "main"]
@@ -176,14 +175,11 @@ def main(argv=None):
     int
         Exit code: 0, or 2 on bad input.
     """
-    from .cli import add_design_options, design_from_args
+    from .cli import ModuleParser, design_from_args
     from .errors import QuadsymError
 
-    from .cli import ModuleParser
-
-
-    parser = ModuleParser(prog="python -m quadsym.experiments", description=__doc__.splitlines()[0])
-    add_design_options(parser)
+    parser = ModuleParser(prog="python -m quadsym.experiments", description=__doc__.splitlines()[0],
+                          design_options=True)
     parser.add_argument("--out", metavar="DIR", default="out/paper")
     parser.add_argument("--force", action="store_true", help="overwrite existing files")
     args = parser.parse_args(argv)
@@ -191,8 +187,7 @@ def main(argv=None):
         design = design_from_args(args)
         rows = run_experiments(design, args.out, args.force)
     except QuadsymError as exc:
-        print(f"quadsym.experiments: error: {' '.join(str(exc).split())}", file=sys.stderr)
-        return 2
+        return parser.fail(exc)
     out = Path(args.out)
     (out / "experiments.json").write_text(json.dumps(rows, indent=2) + "\n")
     text = experiments_markdown(rows, design.name)

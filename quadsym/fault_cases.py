@@ -267,7 +267,7 @@ def fault_check(run, design):
         The promise (bound) as text, the measured value as text, and whether
         the promise holds.
     """
-    m, v = run.metrics, design.vehicle
+    m = run.metrics
     ratio = m["err_percent"] / m["nominal_err_percent"]
     if run.name == "packet_loss":
         return ("Err% <= 1.05 x nominal, no timeout", f"{ratio:.3f} x, {m['timeouts']} timeouts",
@@ -315,19 +315,15 @@ def main(argv=None):
     """
     import json
     import shutil
-    import sys
     import tempfile
     from pathlib import Path
 
-    from .cli import add_design_options, design_from_args
+    from .cli import ModuleParser, design_from_args
     from .errors import QuadsymError
     from .fault_plots import fault_plot
 
-    from .cli import ModuleParser
-
-
-    parser = ModuleParser(prog="python -m quadsym.fault_cases", description=main.__doc__.splitlines()[0])
-    add_design_options(parser)
+    parser = ModuleParser(prog="python -m quadsym.fault_cases", description=main.__doc__.splitlines()[0],
+                          design_options=True)
     parser.add_argument("--controller", choices=("pid", "backstepping"), default="pid")
     parser.add_argument("--out", metavar="DIR", default="out/faults")
     parser.add_argument("--force", action="store_true", help="replace a non-empty --out")
@@ -338,8 +334,7 @@ def main(argv=None):
         if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not args.force)):
             raise QuadsymError(f"--out: {str(out)!r} exists and is not empty (use --force to replace it)")
     except QuadsymError as exc:
-        print(f"quadsym.fault_cases: error: {' '.join(str(exc).split())}", file=sys.stderr)
-        return 2
+        return parser.fail(exc)
     out.resolve().parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=".quadsym-faults-", dir=out.resolve().parent))
     try:

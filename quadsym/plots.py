@@ -107,7 +107,6 @@ def flight_plots(result, title, path_3d, path_xyz):
     from pathlib import Path
 
     from matplotlib.figure import Figure
-    import numpy as np
 
     from .metrics import window_mask
 

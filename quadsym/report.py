@@ -4,7 +4,6 @@
 """
 
 import json
-import sys
 from pathlib import Path
 
 __all__ = ["write_report", "main"]
@@ -106,7 +105,7 @@ def _export_section(gains, out):
         f"figure-8: its trajectory differs from the Python simulation by at most {difference:.3g} (SI units).",
         "",
         "Files: " + ", ".join(f"[{name}](controller/{name})" for name in files) + ".",
-        f"SIL flight: [sil_figure8.csv](controller/sil_figure8.csv).",
+        "SIL flight: [sil_figure8.csv](controller/sil_figure8.csv).",
         "",
     ]
 
@@ -187,22 +186,18 @@ def main(argv=None):
     int
         Exit code: 0, or 2 on bad input.
     """
-    from .cli import add_design_options, design_from_args
+    from .cli import ModuleParser, design_from_args
     from .errors import QuadsymError
     from .gains import design_gains
 
-    from .cli import ModuleParser
-
-
-    parser = ModuleParser(prog="python -m quadsym.report", description=__doc__.splitlines()[0])
-    add_design_options(parser)
+    parser = ModuleParser(prog="python -m quadsym.report", description=__doc__.splitlines()[0],
+                          design_options=True)
     parser.add_argument("--out", metavar="DIR", default="out", help="output directory (default out)")
     args = parser.parse_args(argv)
     try:
         gains = design_gains(design_from_args(args))
     except QuadsymError as exc:
-        print(f"quadsym.report: error: {' '.join(str(exc).split())}", file=sys.stderr)
-        return 2
+        return parser.fail(exc)
     print(write_report(gains, args.out))
     return 0
 

@@ -238,7 +238,7 @@ def _markdown(cert):
     ]
     full = cert.details["full_loop"]
     lines += [
-        f"- With the simulated inner loop (plant, motors, attitude PID, mixer) the designed poles move by up to",
+        "- With the simulated inner loop (plant, motors, attitude PID, mixer) the designed poles move by up to",
         f"  {100 * full['max_deviation']:.1f} % (continuous) and "
         f"{100 * cert.details['sampled_loop']['max_deviation']:.1f} % (sampled at {cert.rate:g} Hz).",
     ]

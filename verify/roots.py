@@ -10,7 +10,6 @@ Run ``python -m quadsym.verify.roots [--vehicle NAME | --design FILE] [--out DIR
 
 import itertools
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -79,22 +78,18 @@ def main(argv=None):
     int
         Exit status: 0 if every claim passes, 1 if one fails, 2 on a bad design.
     """
-    from quadsym.cli import add_design_options, design_from_args
+    from quadsym.cli import ModuleParser, design_from_args
     from quadsym.errors import QuadsymError
 
-    from quadsym.cli import ModuleParser
-
-
-    parser = ModuleParser(prog="python -m quadsym.verify.roots", description=__doc__.splitlines()[0])
-    add_design_options(parser)
+    parser = ModuleParser(prog="python -m quadsym.verify.roots", description=__doc__.splitlines()[0],
+                          design_options=True)
     parser.add_argument("--out", metavar="DIR", help="write roots.json and poles.png here")
     parser.add_argument("--json", action="store_true", help="print the claims as JSON")
     args = parser.parse_args(argv)
     try:
         gains = design_gains(design_from_args(args))
     except QuadsymError as exc:
-        print(f"quadsym.verify.roots: error: {' '.join(str(exc).split())}", file=sys.stderr)
-        return 2
+        return parser.fail(exc)
     claims = check_roots(gains)
     passed = all(c.passed for c in claims)
     report = {"design": gains.design.name, "passed": passed, "claims": [c.to_dict() for c in claims]}
