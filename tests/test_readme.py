@@ -42,3 +42,15 @@ def test_console_example_is_real_output(command, expected, quadsym_exe, clean_en
                           timeout=120)
     shown = (done.stdout + done.stderr).splitlines()
     assert shown == expected
+
+
+PYTHON_BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+
+
+@pytest.mark.parametrize("code", PYTHON_BLOCKS, ids=[f"python block {k}" for k in range(len(PYTHON_BLOCKS))])
+def test_python_examples_run(code, tmp_path, monkeypatch, capsys):
+    assert PYTHON_BLOCKS
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {"__name__": "readme"})
+    printed = capsys.readouterr().out
+    assert "AxisGains(x: Kr=0.635 kg/s" in printed  # the comment's figures are the real ones
