@@ -1,4 +1,4 @@
-"""The README shows real output: its `quadsym gains` console blocks are re-run and compared line for line."""
+"""The README shows real output: its `quadsym gains` and `simulate` examples are re-run and compared line for line."""
 
 import re
 import shlex
@@ -11,13 +11,13 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 
 
 def _console_examples():
-    """(command, expected output) for every deterministic `$ quadsym gains ...` line of a console block."""
+    """(command, expected output) for every `$ quadsym gains|simulate ...` line of a console block."""
     text = README.read_text()
     examples = []
     for block in re.findall(r"```console\n(.*?)```", text, flags=re.S):
         lines = block.splitlines()
         for k, line in enumerate(lines):
-            if not line.startswith("$ quadsym gains"):
+            if not line.startswith(("$ quadsym gains", "$ quadsym simulate")):
                 continue
             output = []
             for following in lines[k + 1:]:
@@ -41,7 +41,8 @@ def test_console_example_is_real_output(command, expected, quadsym_exe, clean_en
     done = subprocess.run([quadsym_exe, *argv[1:]], capture_output=True, text=True, env=clean_env, cwd=tmp_path,
                           timeout=120)
     shown = (done.stdout + done.stderr).splitlines()
-    assert shown == expected
+    timing = "  wall_time_s"  # the one line that differs between runs
+    assert [x for x in shown if not x.startswith(timing)] == [x for x in expected if not x.startswith(timing)]
 
 
 PYTHON_BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
