@@ -162,7 +162,7 @@ def _window_errors(result):
     return error_norms(result.position[mask], result.desired_position[mask])
 
 
-def run_fault_case(design, name, controller="pid", seed=1):
+def run_fault_case(design, name, controller="pid", seed=1, nominal=None):
     """Fly fault case ``name`` and its nominal twin, and measure them.
 
     Parameters
@@ -175,6 +175,8 @@ def run_fault_case(design, name, controller="pid", seed=1):
         The outer law.
     seed : int
         Seed of the noise and packet-loss draws (both flights).
+    nominal : SimulationResult, optional
+        The nominal flight, if already flown (the same design, controller and seed).
 
     Returns
     -------
@@ -186,7 +188,8 @@ def run_fault_case(design, name, controller="pid", seed=1):
 
     kwargs = fault_case_kwargs(design, name)
     result = simulate(design, "figure8", controller, seed=seed, **kwargs)
-    nominal = simulate(design, "figure8", controller, seed=seed)
+    if nominal is None:
+        nominal = simulate(design, "figure8", controller, seed=seed)
     errors, nominal_errors = _window_errors(result), _window_errors(nominal)
     m = {
         "err_percent": err_percent(result.t, result.position, result.desired_position, result.track_window),
@@ -248,7 +251,10 @@ def fault_report(design, controller="pid", names=FAULT_CASES):
     dict
         name -> :class:`FaultRun`.
     """
-    return {name: run_fault_case(design, name, controller) for name in names}
+    from .simulation import simulate
+
+    nominal = simulate(design, "figure8", controller, seed=1)  # one nominal flight serves every case
+    return {name: run_fault_case(design, name, controller, nominal=nominal) for name in names}
 
 
 def fault_check(run, design):
