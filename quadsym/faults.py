@@ -31,22 +31,12 @@ Sensor noise and random packet loss are per-sample draws, given to
 :func:`quadsym.simulation.simulate` (``noise_std``, ``drop_rate``).
 """
 
-import math
 from dataclasses import dataclass
 
 from .errors import ParameterError
+from .params import _finite
 
 __all__ = ["Gust", "Faults", "NO_FAULTS"]
-
-
-def _finite(name, value, unit):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(name, value, f"a number ({unit})") from None
-    if not math.isfinite(value):
-        raise ParameterError(name, value, f"a finite number ({unit})")
-    return value
 
 
 @dataclass(frozen=True)

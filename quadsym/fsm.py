@@ -28,6 +28,7 @@ from numbers import Real
 import numpy as np
 
 from .errors import ParameterError
+from .params import _finite
 
 __all__ = ["FlightMode", "Command", "FsmConfig", "Setpoint", "FlightModeMachine"]
 
@@ -86,13 +87,6 @@ _COMMAND_TABLE = {
 }
 
 _ZERO = (0.0, 0.0, 0.0)
-
-
-def _finite(name, value, unit):
-    """Return ``value`` as float if it is a finite real number, else raise ParameterError."""
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(float(value)):
-        raise ParameterError(name, value, f"a finite number ({unit})")
-    return float(value)
 
 
 def _positive(name, value, unit):

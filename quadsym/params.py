@@ -35,6 +35,20 @@ def _positive(name, value, unit):
     return value
 
 
+def _finite(name, value, unit):
+    """Return ``value`` as float if it is a finite real number, else raise."""
+    allowed = f"a finite number ({unit})" if unit else "a finite number"
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise ParameterError(name, value, allowed)
+    try:
+        value = float(value)
+    except OverflowError:  # an int (or Fraction) too large for a float
+        raise ParameterError(name, value, allowed) from None
+    if not math.isfinite(value):
+        raise ParameterError(name, value, allowed)
+    return value
+
+
 def _three(name, values):
     """``values`` as a list of 3 (x, y, z), or None; anything else raises."""
     if values is None:
