@@ -25,12 +25,12 @@ demo: $(STAMP)
 	$(BIN)/python -m quadsym.derivations.errata --check
 	$(BIN)/python -m quadsym.derivations.errata --out $(OUT)/ERRATA.md
 	$(BIN)/quadsym verify --out $(OUT)/certificate --force
-	$(BIN)/python -m quadsym.experiments --out $(OUT)/paper --force > /dev/null
-	$(BIN)/python -m quadsym.fault_cases --out $(OUT)/faults --force > /dev/null
+	$(BIN)/python -m quadsym.experiments.section8 --out $(OUT)/paper --force > /dev/null
+	$(BIN)/python -m quadsym.experiments.fault_cases --out $(OUT)/faults --force > /dev/null
 	$(BIN)/quadsym export-c --out $(OUT)/controller --force > /dev/null
 	$(MAKE) -s -C $(OUT)/controller
 	cd $(OUT)/controller && ./quadsym_sil reference_figure8.csv sil_figure8.csv
-	$(BIN)/python -m quadsym.report --out $(OUT)
+	$(BIN)/python -m quadsym.report.demo_report --out $(OUT)
 	@echo "report: $(OUT)/report.md"
 
 # pytest exits 5 when it collects no test: that fails this target like any other failure.

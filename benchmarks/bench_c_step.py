@@ -21,9 +21,9 @@ import time
 from pathlib import Path
 
 from quadsym import preset
-from quadsym.closed_loop import LoopConfig
-from quadsym.codegen_functions import outer_vector
-from quadsym.export_c import STRICT_FLAGS, build_export, export_c
+from quadsym.sim.closed_loop import LoopConfig
+from quadsym.export.functions import outer_vector
+from quadsym.export.c_export import STRICT_FLAGS, build_export, export_c
 
 TARGET = 0.7
 HERE = Path(__file__).resolve().parent

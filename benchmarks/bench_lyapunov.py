@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 
-from quadsym.buffers import evaluate
+from quadsym.sim.buffers import evaluate
 from quadsym.verify.lyapunov import _random_batch, lyapunov_function
 
 TARGET = 100.0

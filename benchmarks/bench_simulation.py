@@ -18,10 +18,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from numpy_loop import NumpyLoop  # noqa: E402
 
 from quadsym import preset  # noqa: E402
-from quadsym.closed_loop import LoopConfig  # noqa: E402
-from quadsym.plant import hover_state  # noqa: E402
-from quadsym.simulation import initial_loop_state, run_loop  # noqa: E402
-from quadsym.trajectories import FigureEight  # noqa: E402
+from quadsym.sim.closed_loop import LoopConfig  # noqa: E402
+from quadsym.sim.plant import hover_state  # noqa: E402
+from quadsym.sim.run_loop import initial_loop_state, run_loop  # noqa: E402
+from quadsym.sim.trajectories import FigureEight  # noqa: E402
 
 TARGET = 500.0
 

@@ -3,7 +3,7 @@
 Plant (6-DOF rigid body, rotor thrust t Omega^2, drag torque d Omega^2, motor
 lag), inner attitude PID (41) with the exact mixer, outer PID (29)-(30) with
 the z channel, tilt limit and reference-jump compensation: the same
-mathematics as ``quadsym.closed_loop``, coded by hand here with no quadsym
+mathematics as ``quadsym.sim.closed_loop``, coded by hand here with no quadsym
 equation, as a Python loop over RK4 steps. It is the baseline of
 ``bench_simulation.py`` and, because it is independent, a test compares the
 two trajectories. It has no ground model (the paths it is used on fly at
@@ -28,7 +28,8 @@ class NumpyLoop:
     """The PID closed loop of a design, in NumPy (exact mixer, motor lag, 500 Hz inner, 100 Hz outer)."""
 
     def __init__(self, design, rate=100.0, inner_rate=500.0, tilt_limit=math.pi / 6):
-        from quadsym.gains import attitude_gains, design_gains
+        from quadsym.design.gains import design_gains
+        from quadsym.laws.attitude import attitude_gains
 
         v = design.vehicle
         self.m, self.g = v.mass, v.gravity

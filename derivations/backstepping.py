@@ -2,9 +2,9 @@
 
 import sympy as sp
 
-from quadsym import equations as eq
-from quadsym.backend import sympy_ops
-from quadsym.params import AXES
+from quadsym.laws import equations as eq
+from quadsym.laws.backend import sympy_ops
+from quadsym.design.params import AXES
 
 __all__ = ["tracker_symbols", "error_dynamics", "sliding_polynomial"]
 

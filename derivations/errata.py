@@ -58,7 +58,7 @@ ERRATA = (
             "tests/test_model.py::test_euler_rates_satisfy_rotation_identity",
             "tests/test_model.py::test_printed_euler_rates_fail_rotation_identity",
         ),
-        where="quadsym/equations.py: euler_rate_matrix",
+        where="quadsym/laws/equations.py: euler_rate_matrix",
     ),
     Erratum(
         equations="(2)",
@@ -73,7 +73,7 @@ ERRATA = (
             "tests/test_model.py::test_angular_momentum_conserved",
             "tests/test_model.py::test_printed_rotational_dynamics_break_angular_momentum",
         ),
-        where="quadsym/equations.py: rotational_dynamics",
+        where="quadsym/laws/equations.py: rotational_dynamics",
     ),
     Erratum(
         equations="(3)",
@@ -88,7 +88,7 @@ ERRATA = (
             "tests/test_model.py::test_body_and_earth_translational_dynamics_agree",
             "tests/test_model.py::test_printed_body_dynamics_disagree_with_earth_frame",
         ),
-        where="quadsym/equations.py: body_translational_dynamics",
+        where="quadsym/laws/equations.py: body_translational_dynamics",
     ),
     Erratum(
         equations="(12), (48), (50)",
@@ -133,7 +133,7 @@ ERRATA = (
             "tests/test_pid_law.py::test_pid_with_zero_integrator_start_is_offset",
             "tests/test_pid_derivation.py::test_yaw_coefficients",
         ),
-        where="quadsym/equations.py: pid_acceleration, pid_attitude; quadsym/pid.py: integrator_initial_condition",
+        where="quadsym/laws/equations.py: pid_acceleration, pid_attitude; quadsym/laws/pid.py: integrator_initial_condition",
     ),
     Erratum(
         equations="(31), (37), (38)",
@@ -149,7 +149,7 @@ ERRATA = (
             "psi is constant."
         ),
         tests=("tests/test_pid_law.py::test_printed_body_frame_error_is_not_the_derived_law",),
-        where="quadsym/equations.py: pid_attitude",
+        where="quadsym/laws/equations.py: pid_attitude",
     ),
     Erratum(
         equations="(51)",
@@ -181,7 +181,7 @@ ERRATA = (
             "tests/test_mixer.py::test_linear_mixer_first_order",
             "tests/test_mixer.py::test_exact_mixer_reproduces_thrust_and_torques",
         ),
-        where="quadsym/attitude_equations.py: linear_mixer, exact_mixer",
+        where="quadsym/laws/mixer.py: linear_mixer, exact_mixer",
     ),
     Erratum(
         equations="(44)",
@@ -190,7 +190,7 @@ ERRATA = (
         why="Four rotors of thrust t Omega^2 carry m g; the printed form has units of 1/s^2, not rad/s.",
         tests=("tests/test_mixer.py::test_printed_hover_speed_has_wrong_units",
                "tests/test_closed_loop.py::test_hover_is_held_with_rotors_at_hover_speed"),
-        where="quadsym/attitude_equations.py: hover_rotor_speed",
+        where="quadsym/laws/rotors.py: hover_rotor_speed",
     ),
     Erratum(
         equations="Sec. 5, text after (39)",
@@ -202,7 +202,7 @@ ERRATA = (
         why="The reaction torques -spin_i d Omega_i^2 of the printed spins do not sum to (39)'s tau_psi.",
         tests=("tests/test_rotor_layout.py::test_torques_39_are_r_cross_f_of_the_documented_layout",
                "tests/test_rotor_layout.py::test_printed_spin_directions_contradict_39"),
-        where="quadsym/attitude_equations.py (module docstring)",
+        where="quadsym/laws/rotors.py (module docstring)",
     ),
     Erratum(
         equations="(53)",
@@ -217,7 +217,7 @@ ERRATA = (
         ),
         tests=("tests/test_trajectories.py::test_cubic_segments_meet_end_conditions",
                "tests/test_trajectories.py::test_printed_segment_matrix_is_not_the_system"),
-        where="quadsym/trajectories.py: hermite_coefficients; derivations/trajectory.py",
+        where="quadsym/sim/trajectories.py: hermite_coefficients; derivations/trajectory.py",
     ),
     Erratum(
         equations="Sec. 8.2 (claim)",
@@ -234,7 +234,7 @@ ERRATA = (
         tests=("tests/test_scenarios.py::test_printed_pid_overshoots_goal_points_and_compensated_does_not",
                "tests/test_closed_loop.py::test_pid_reference_jump_compensation_matches_backstepping",
                "tests/test_response.py::test_reference_step_overshoot_matches_scipy"),
-        where="quadsym/closed_loop.py (reference_jumps)",
+        where="quadsym/sim/closed_loop.py (reference_jumps)",
     ),
     Erratum(
         equations="(17), (18)",
@@ -250,7 +250,7 @@ ERRATA = (
             "tests/test_backstepping.py::test_inverse_kinematics_reproduce_desired_force",
             "tests/test_backstepping.py::test_small_or_negative_fz_is_defined",
         ),
-        where="quadsym/equations.py: inverse_kinematics",
+        where="quadsym/laws/equations.py: inverse_kinematics",
     ),
 )
 
@@ -301,7 +301,7 @@ def main(argv=None):
     int
         Exit status: 0, or 1 when ``--check`` finds the file stale.
     """
-    from quadsym.cli import ModuleParser
+    from quadsym.common.parsing import ModuleParser
 
     parser = ModuleParser(prog="python -m quadsym.derivations.errata")
     parser.add_argument("--out", default="ERRATA.md", help="file to write (default ERRATA.md)")

@@ -19,7 +19,7 @@ LaSalle's invariance principle (r = 0 for all t forces rho = 0), not from
 
 import sympy as sp
 
-from quadsym.params import AXES
+from quadsym.design.params import AXES
 
 from .backstepping import error_dynamics, tracker_symbols
 

@@ -4,15 +4,16 @@ Nothing here types the answer: the allocation matrix is the Jacobian of the
 rotor wrench (39)-(40) with respect to the squared rotor speeds, its inverse
 comes from an LU solve, the torque of a linear mixer from the Jacobian of the
 wrench at hover, and the units of (44) from :mod:`sympy.physics.units`. The
-tests compare the results with :mod:`quadsym.attitude_equations`.
+tests compare the results with :mod:`quadsym.laws.rotors` and :mod:`quadsym.laws.mixer`.
 """
 
 from functools import lru_cache
 
 import sympy as sp
 
-from quadsym import attitude_equations as att
-from quadsym.backend import sympy_ops
+from quadsym.laws import mixer as mixers
+from quadsym.laws import rotors
+from quadsym.laws.backend import sympy_ops
 
 __all__ = [
     "mixer_symbols",
@@ -67,7 +68,7 @@ def linear_mixer_printed(ops, omega_h, d_net, d_phi, d_theta, d_psi):
     Parameters
     ----------
     ops : SimpleNamespace
-        Backend operations (:func:`quadsym.backend.sympy_ops` here).
+        Backend operations (:func:`quadsym.laws.backend.sympy_ops` here).
     omega_h : scalar
         Hover rotor speed Omega_h (rad/s).
     d_net, d_phi, d_theta, d_psi : scalar
@@ -83,7 +84,7 @@ def linear_mixer_printed(ops, omega_h, d_net, d_phi, d_theta, d_psi):
 
 
 def _wrench(omega, s):
-    mu, tau = att.rotor_wrench(sympy_ops(), omega, s["l"], s["t"], s["d"])
+    mu, tau = rotors.rotor_wrench(sympy_ops(), omega, s["l"], s["t"], s["d"])
     return sp.Matrix([mu, *tau])
 
 
@@ -91,7 +92,7 @@ def _wrench(omega, s):
 def allocation_matrix():
     """The 4x4 matrix A of [mu, tau_phi, tau_theta, tau_psi]^T = A [Omega_1^2 .. Omega_4^2]^T.
 
-    The Jacobian of :func:`quadsym.attitude_equations.rotor_wrench` (39)-(40)
+    The Jacobian of :func:`quadsym.laws.rotors.rotor_wrench` (39)-(40)
     with respect to the squared speeds S_i, with Omega_i = sqrt(S_i).
 
     Returns
@@ -123,7 +124,7 @@ def exact_mixer_check():
     dict
         ``matrix`` A; ``inverse`` A^-1 [mu, tau]^T, the squared speeds that give
         the thrust mu and torques tau exactly (by LU solve); ``mixer`` what
-        :func:`quadsym.attitude_equations.exact_mixer` returns for the same
+        :func:`quadsym.laws.mixer.exact_mixer` returns for the same
         symbols; ``difference`` their simplified difference (zero if the
         code is right); ``symbols``.
     """
@@ -131,7 +132,7 @@ def exact_mixer_check():
     matrix = allocation_matrix()
     demand = sp.Matrix([s["mu"], *s["tau"]])
     inverse = matrix.LUsolve(demand).applyfunc(sp.simplify)
-    mixer = att.exact_mixer(sympy_ops(), s["mu"], s["tau"], s["l"], s["t"], s["d"])
+    mixer = mixers.exact_mixer(sympy_ops(), s["mu"], s["tau"], s["l"], s["t"], s["d"])
     return {
         "matrix": matrix,
         "inverse": inverse,
@@ -148,7 +149,7 @@ def linearised_wrench(printed=False):
     ----------
     printed : bool
         Use (43) as printed (:func:`linear_mixer_printed`) instead of the
-        corrected :func:`quadsym.attitude_equations.linear_mixer`.
+        corrected :func:`quadsym.laws.mixer.linear_mixer`.
 
     Returns
     -------
@@ -158,7 +159,7 @@ def linearised_wrench(printed=False):
         ``symbols``.
     """
     s = mixer_symbols()
-    mixer = linear_mixer_printed if printed else att.linear_mixer
+    mixer = linear_mixer_printed if printed else mixers.linear_mixer
     inc = s["increments"]
     wrench = _wrench(mixer(sympy_ops(), s["omega_h"], *inc), s)
     at_hover = {v: 0 for v in inc}

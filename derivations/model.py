@@ -1,13 +1,13 @@
 """The model, eqs. (1)-(6), as SymPy expressions, and the identities it must satisfy.
 
-Built from the same :mod:`quadsym.equations` as the CasADi Functions, with
+Built from the same :mod:`quadsym.laws.equations` as the CasADi Functions, with
 the SymPy backend.
 """
 
 import sympy as sp
 
-from quadsym import equations as eq
-from quadsym.backend import sympy_ops
+from quadsym.laws import equations as eq
+from quadsym.laws.backend import sympy_ops
 
 __all__ = [
     "symbols",
@@ -43,7 +43,7 @@ def symbols():
 
 
 def model_expressions(s=None):
-    """SymPy twins of :func:`quadsym.model.model_functions`, in the symbols ``s``.
+    """SymPy twins of :func:`quadsym.laws.model.model_functions`, in the symbols ``s``.
 
     Parameters
     ----------

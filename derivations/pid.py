@@ -3,16 +3,16 @@
 Nothing here types the answer: the small-angle inverse kinematics come from
 a series expansion of (16), the PID from substituting the backstepping force
 (11) into them, and the gains from coefficient extraction. The tests compare
-the result with the closed forms in :mod:`quadsym.gains`.
+the result with the closed forms in :mod:`quadsym.design.gains`.
 """
 
 from functools import lru_cache
 
 import sympy as sp
 
-from quadsym import equations as eq
-from quadsym.backend import sympy_ops
-from quadsym.params import AXES
+from quadsym.laws import equations as eq
+from quadsym.laws.backend import sympy_ops
+from quadsym.design.params import AXES
 
 __all__ = [
     "small_angle_inverse_kinematics",
@@ -179,7 +179,7 @@ def outer_loop_polynomial(s_var=None):
     The vehicle is the model (5)-(6) linearised about hover (first order in
     phi, theta and in the thrust deviation), the attitude loop is perfect
     (phi = phi_d, theta = theta_d, mu = mu_d) and the PID is that of
-    :func:`quadsym.equations.pid_attitude` with symbolic gains P, I, D. The
+    :func:`quadsym.laws.equations.pid_attitude` with symbolic gains P, I, D. The
     error's Laplace transform (zero initial state) gives one polynomial per
     axis.
 

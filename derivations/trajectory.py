@@ -95,7 +95,7 @@ def printed_system(t=None):
     no row for tau = 0, and a right-hand side of (xi_i, xi_i+1, ...) would
     equate an acceleration and a jerk with positions and velocities. The
     matrix is kept for the tests; quadsym solves the derived system
-    (:func:`quadsym.trajectories.hermite_coefficients`).
+    (:func:`quadsym.sim.trajectories.hermite_coefficients`).
 
     Parameters
     ----------

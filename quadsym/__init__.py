@@ -9,19 +9,20 @@ Importing quadsym is cheap: CasADi is imported when a symbolic Function is
 first built, SymPy only by ``quadsym.derivations``.
 """
 
-from .backstepping import backstepping_function
-from .designfile import design_from_mapping, load_design
-from .errors import DesignFileError, ParameterError, QuadsymError, UnknownPresetError
-from .gains import AxisGains, DesignGains, design_gains, designed_roots
-from .model import model_functions
-from .params import AXES, STANDARD_GRAVITY, AxisDesign, Design, Vehicle, default_lam
-from .pid import integrator_initial_condition, pid_function
-from .presets import preset, preset_names
-from .tracker_params import tracker_parameters
+from quadsym.common.version import __version__
+from quadsym.laws.backstepping import backstepping_function
+from quadsym.design.design_file import design_from_mapping, load_design
+from quadsym.common.errors import DesignFileError, ParameterError, QuadsymError, UnknownPresetError
+from quadsym.design.gains import AxisGains, DesignGains, design_gains, designed_roots
+from quadsym.laws.model import model_functions
+from quadsym.design.params import AXES, STANDARD_GRAVITY, AxisDesign, Design, Vehicle, default_lam
+from quadsym.laws.pid import integrator_initial_condition, pid_function
+from quadsym.design.presets import preset, preset_names
+from quadsym.laws.tracker_params import tracker_parameters
 
-__version__ = "0.1.0"
 
 __all__ = [
+    "__version__",
     "AXES",
     "STANDARD_GRAVITY",
     "AxisDesign",

@@ -1,5 +1,5 @@
 """``python -m quadsym`` runs the command-line interface."""
 
-from .cli import main
+from quadsym.cli.main import main
 
 raise SystemExit(main())

@@ -9,7 +9,7 @@ from scipy.linalg import expm
 from quadsym import backstepping_function, model_functions, preset, tracker_parameters
 from quadsym.derivations import backstepping as sb
 from quadsym.derivations import paper
-from quadsym.gains import integral_gain, sliding_gain
+from quadsym.design.gains import integral_gain, sliding_gain
 
 
 def test_error_dynamics_derived():

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from quadsym import preset
-from quadsym.c_backend import CController, _Setpoint, _State
-from quadsym.closed_loop import LoopConfig
-from quadsym.codegen_functions import OUTER_LAYOUT, outer_vector
+from quadsym.export.c_backend import CController, _Setpoint, _State
+from quadsym.sim.closed_loop import LoopConfig
+from quadsym.export.functions import OUTER_LAYOUT, outer_vector
 
 BAD_STATE, BAD_SETPOINT, TILT_X, TILT_Y, THRUST = 0x100, 0x200, 0x1, 0x2, 0x4
 

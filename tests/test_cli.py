@@ -111,7 +111,7 @@ def test_gains_path_imports_no_heavy_module(clean_env, tmp_path):
     """The gains command must start fast: no sympy, control, matplotlib (nor casadi) on its path."""
     code = (
         "import sys, io, contextlib\n"
-        "from quadsym.cli import main\n"
+        "from quadsym.cli.main import main\n"
         "with contextlib.redirect_stdout(io.StringIO()):\n"
         "    assert main(['gains', '--json']) == 0\n"
         "print(sorted(m for m in ('sympy', 'control', 'matplotlib', 'casadi', 'scipy') if m in sys.modules))\n"

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from quadsym import preset
-from quadsym.closed_loop import LoopConfig
-from quadsym.linearize import hover_equilibrium, linearized_loop, steady_error_amplitude
-from quadsym.metrics import err_percent
-from quadsym.plant import hover_state
-from quadsym.simulation import initial_loop_state, run_loop
-from quadsym.trajectories import Circle, FigureEight
+from quadsym.sim.closed_loop import LoopConfig
+from quadsym.linear.linearize import hover_equilibrium, linearized_loop, steady_error_amplitude
+from quadsym.sim.metrics import err_percent
+from quadsym.sim.plant import hover_state
+from quadsym.sim.run_loop import initial_loop_state, run_loop
+from quadsym.sim.trajectories import Circle, FigureEight
 
 
 def _path_run(cfg, trajectory, periods, compiled=True):

@@ -95,9 +95,11 @@ def _numpydoc_errors(path):
 
 def test_discovery_covers_the_installed_packages():
     pyproject = tomllib.loads((REPO / "pyproject.toml").read_text())
-    assert set(PACKAGES) == set(pyproject["tool"]["setuptools"]["packages"])
+    rooms = {info.name for info in pkgutil.walk_packages(importlib.import_module("quadsym").__path__, "quadsym.")
+             if info.ispkg}
+    assert set(PACKAGES) | rooms == set(pyproject["tool"]["setuptools"]["packages"])
     modules = {path.rsplit(".", 1)[0] for path in API}
-    for expected in ("quadsym.params", "quadsym.derivations.pid", "quadsym.verify.roots"):
+    for expected in ("quadsym.design.params", "quadsym.derivations.pid", "quadsym.verify.roots"):
         assert any(m.startswith(expected) for m in modules), expected
     assert len(API) > 100
 

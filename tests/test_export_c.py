@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from quadsym import preset
-from quadsym.closed_loop import LoopConfig
-from quadsym.codegen_functions import export_functions, inner_vector, outer_vector
-from quadsym.export_c import STRICT_FLAGS, ExportError, build_export, export_c
-from quadsym.plant import hover_state
-from quadsym.simulation import initial_loop_state, run_loop
+from quadsym.sim.closed_loop import LoopConfig
+from quadsym.export.functions import export_functions, inner_vector, outer_vector
+from quadsym.export.c_export import STRICT_FLAGS, ExportError, build_export, export_c
+from quadsym.sim.plant import hover_state
+from quadsym.sim.run_loop import initial_loop_state, run_loop
 
 SAFETY_TEST = Path(__file__).resolve().parent / "c" / "test_safety.c"
 SOURCES = ("quadsym_generated.c", "quadsym_controller.c", "quadsym_sil.c")
@@ -212,7 +212,7 @@ def test_second_export_without_force_changes_nothing(tmp_path, quadsym_exe):
 
 
 def test_failed_export_leaves_nothing(tmp_path, monkeypatch):
-    import quadsym.export_c as ex
+    import quadsym.export.c_export as ex
 
     def broken(directory, **kwargs):
         raise ExportError("simulated compiler failure")

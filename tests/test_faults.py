@@ -1,7 +1,7 @@
 """Faults in simulation: each case flies on with a bounded error, held against its own closed form.
 
 The expected values come from physics and the designed polynomial, computed
-here, not from ``quadsym.fault_cases``: balance of thrusts in hover, the
+here, not from ``quadsym.experiments.fault_cases``: balance of thrusts in hover, the
 linear loop x/F = s / (m p(s)), the FSM's own timeouts and rates.
 """
 
@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from quadsym import preset
-from quadsym.errors import ParameterError
-from quadsym.fault_cases import FAULT_CASES, fault_report
-from quadsym.faults import Faults, Gust
-from quadsym.fsm import FsmConfig
-from quadsym.simulation import simulate
+from quadsym.common.errors import ParameterError
+from quadsym.experiments.fault_cases import FAULT_CASES, fault_report
+from quadsym.sim.faults import Faults, Gust
+from quadsym.sim.fsm import FsmConfig
+from quadsym.missions.mission import simulate
 
 DESIGN = preset("ardrone2")
 VEHICLE = DESIGN.vehicle
@@ -58,7 +58,7 @@ def test_ten_percent_packet_loss_is_tolerated(pid_runs, backstepping_runs):
 
 
 def test_sensor_noise_is_filtered_by_the_loop(pid_runs, backstepping_runs):
-    from quadsym.fault_cases import NOISE_STD
+    from quadsym.experiments.fault_cases import NOISE_STD
 
     for law, runs in _both(pid_runs, backstepping_runs).items():
         m = runs["sensor_noise"].metrics
@@ -131,7 +131,7 @@ def test_gust_deviation_follows_the_linear_loop(pid_runs, backstepping_runs):
 
 
 def test_position_outage_hovers_then_lands(pid_runs, backstepping_runs):
-    from quadsym.fault_cases import OUTAGE_START
+    from quadsym.experiments.fault_cases import OUTAGE_START
 
     fsm = FsmConfig()
     for law, runs in _both(pid_runs, backstepping_runs).items():
@@ -220,7 +220,7 @@ def test_fault_report_command_writes_atomically_and_refuses_to_overwrite(tmp_pat
     import sys
 
     out = tmp_path / "faults"
-    cmd = [sys.executable, "-m", "quadsym.fault_cases", "--out", str(out)]
+    cmd = [sys.executable, "-m", "quadsym.experiments.fault_cases", "--out", str(out)]
     done = subprocess.run(cmd, capture_output=True, text=True, env=clean_env, timeout=600)
     assert done.returncode == 0, done.stderr
     record = json.loads((out / "faults.json").read_text())
@@ -237,7 +237,7 @@ def test_simulate_command_flies_a_fault_case(quadsym_exe, clean_env, pid_runs):
     import json
     import subprocess
 
-    from quadsym.cli import _FAULT_NAMES
+    from quadsym.cli.simulate import FAULT_NAMES as _FAULT_NAMES
 
     assert _FAULT_NAMES.split(", ") == list(FAULT_CASES)  # the CLI's help lists exactly the cases
     done = subprocess.run([quadsym_exe, "simulate", "--fault", "gust", "--json"], capture_output=True, text=True,

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from quadsym.errors import ParameterError
-from quadsym.fsm import Command, FlightMode, FlightModeMachine, FsmConfig, Setpoint
+from quadsym.common.errors import ParameterError
+from quadsym.sim.fsm import Command, FlightMode, FlightModeMachine, FsmConfig, Setpoint
 
 CFG = FsmConfig()
 START = (0.25, -0.5, 0.0)         # where the vehicle sits before take-off (m)

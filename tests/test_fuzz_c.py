@@ -22,10 +22,10 @@ from pathlib import Path
 import pytest
 
 from quadsym import preset
-from quadsym.closed_loop import ATTITUDE_INTEGRAL_LIMIT, LoopConfig, outer_parameters
-from quadsym.codegen_functions import INNER_LAYOUT, OUTER_LAYOUT
-from quadsym.export_c import STRICT_FLAGS, export_c
-from quadsym.tracker_params import DEFAULT_FZ_MIN_RATIO
+from quadsym.sim.closed_loop import ATTITUDE_INTEGRAL_LIMIT, LoopConfig, outer_parameters
+from quadsym.export.functions import INNER_LAYOUT, OUTER_LAYOUT
+from quadsym.export.c_export import STRICT_FLAGS, export_c
+from quadsym.laws.tracker_params import DEFAULT_FZ_MIN_RATIO
 
 HARNESS = Path(__file__).resolve().parent / "c" / "fuzz_step.c"
 LIBRARY = ("quadsym_generated.c", "quadsym_controller.c")

@@ -30,7 +30,8 @@ import pytest
 from quadsym import (AxisDesign, Design, QuadsymError, Vehicle, default_lam, design_from_mapping, design_gains,
                      designed_roots, integrator_initial_condition, load_design, pid_function, preset,
                      tracker_parameters)
-from quadsym.cli import _write_staged, main
+from quadsym.common.files import write_staged as _write_staged
+from quadsym.cli.main import main
 
 IS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
 ROOT_SKIP = "root ignores file permissions"
@@ -360,17 +361,17 @@ def test_failed_write_leaves_nothing(tmp_path, target):
 @pytest.mark.parametrize("command", ["simulate", "verify"])
 def test_cli_write_failure_is_one_line_and_leaves_nothing(command, tmp_path, monkeypatch, capsys):
     """A write that fails half-way (disk full) leaves no partial output and ends as exit 2, one line."""
-    import quadsym.flight_output
-    import quadsym.scenario_metrics
-    import quadsym.simulation
+    import quadsym.outputs.flight_files
+    import quadsym.sim.scenario_metrics
+    import quadsym.missions.mission
     import quadsym.verify.certificate as certificate
 
     def fail(result, directory, *args, **kwargs):
         _failing_writer(Path(directory))
 
-    monkeypatch.setattr(quadsym.simulation, "simulate", lambda *a, **k: object())
-    monkeypatch.setattr(quadsym.scenario_metrics, "scenario_metrics", lambda *a, **k: {})
-    monkeypatch.setattr(quadsym.flight_output, "write_flight", fail)
+    monkeypatch.setattr(quadsym.missions.mission, "simulate", lambda *a, **k: object())
+    monkeypatch.setattr(quadsym.sim.scenario_metrics, "scenario_metrics", lambda *a, **k: {})
+    monkeypatch.setattr(quadsym.outputs.flight_files, "write_flight", fail)
     monkeypatch.setattr(certificate, "certify", lambda *a, **k: object())
     monkeypatch.setattr(certificate, "write_certificate", fail)
     out = tmp_path / "out"
@@ -400,19 +401,19 @@ def _write(directory, name, content):
 
 
 def _simulate(**kwargs):
-    from quadsym.simulation import simulate
+    from quadsym.missions.mission import simulate
 
     return simulate(preset("ardrone2"), **kwargs)
 
 
 def _loop_config(*args, **kwargs):
-    from quadsym.closed_loop import LoopConfig
+    from quadsym.sim.closed_loop import LoopConfig
 
     return LoopConfig(*args, **kwargs)
 
 
 def _export(tmp, out="ctrl", **kwargs):
-    from quadsym.export_c import export_c
+    from quadsym.export.c_export import export_c
 
     return export_c(preset("ardrone2"), tmp / out, **kwargs)
 
@@ -430,7 +431,7 @@ def _nonempty_export(tmp):
 
 
 def _write_flight_into_file(tmp):
-    from quadsym.flight_output import write_flight
+    from quadsym.outputs.flight_files import write_flight
 
     return write_flight(None, _write(tmp, "out", "mine\n"), "hover", "pid")
 
@@ -636,7 +637,7 @@ if __name__ == "__main__":  # pragma: no cover
     sys.exit(pytest.main([__file__, "-q"]))
 
 
-@pytest.mark.parametrize("module", ["quadsym.experiments", "quadsym.fault_cases", "quadsym.report",
+@pytest.mark.parametrize("module", ["quadsym.experiments.section8", "quadsym.experiments.fault_cases", "quadsym.report.demo_report",
                                     "quadsym.verify.roots", "quadsym.derivations.errata"])
 @pytest.mark.parametrize("argv, name", [(["--bogus"], "--bogus"), (["--wn", "nan"], "--wn"),
                                         (["--vehicle", "nosuch"], "nosuch")])

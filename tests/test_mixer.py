@@ -8,15 +8,16 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from quadsym import attitude_equations as att
+from quadsym.laws import mixer as mixers
+from quadsym.laws import rotors
 from quadsym import preset, preset_names
-from quadsym.backend import casadi_ops, sympy_ops
+from quadsym.laws.backend import casadi_ops, sympy_ops
 from quadsym.derivations import mixer as smix
 
 #: Plain floating-point ops, enough for rotor_wrench, linear_mixer and hover_rotor_speed.
 NUMERIC = SimpleNamespace(name="numpy", sqrt=math.sqrt, column=lambda items: np.array([float(v) for v in items]))
 
-#: Rotor layout of the "+" frame (attitude_equations' docstring), z up: positions / l and
+#: Rotor layout of the "+" frame (quadsym.laws.rotors' docstring), z up: positions / l and
 #: spin direction seen from above (+1 counter-clockwise, -1 clockwise).
 POSITIONS = [(1, 0, 0), (0, -1, 0), (-1, 0, 0), (0, 1, 0)]
 SPIN = [-1, +1, -1, +1]
@@ -36,7 +37,7 @@ def _physical_allocation(l, t, d):
 
 
 def _wrench(omega, v):
-    mu, tau = att.rotor_wrench(NUMERIC, omega, v.arm_length, v.thrust_factor, v.drag_factor)
+    mu, tau = rotors.rotor_wrench(NUMERIC, omega, v.arm_length, v.thrust_factor, v.drag_factor)
     return np.array([mu, *tau])
 
 
@@ -53,8 +54,8 @@ def test_exact_mixer_reproduces_thrust_and_torques(rng):
     ops = casadi_ops()
     mu, l, t, d = (ca.SX.sym(n) for n in ("mu", "l", "t", "d"))
     tau = ca.SX.sym("tau", 3)
-    squares = att.exact_mixer(ops, mu, tau, l, t, d)
-    got_mu, got_tau = att.rotor_wrench(ops, ca.sqrt(squares), l, t, d)
+    squares = mixers.exact_mixer(ops, mu, tau, l, t, d)
+    got_mu, got_tau = rotors.rotor_wrench(ops, ca.sqrt(squares), l, t, d)
     f = ca.Function("round_trip", [mu, tau, l, t, d], [ca.vertcat(got_mu, got_tau), squares])
 
     checked = 0
@@ -89,15 +90,15 @@ def test_linear_mixer_first_order(rng):
     """linear_mixer gives (m g + 8 t Oh dnet, 4 l t Oh dphi, 4 l t Oh dtheta, 8 d Oh dpsi) + O(eps^2)."""
     for name in preset_names():
         v = preset(name).vehicle
-        oh = att.hover_rotor_speed(NUMERIC, v.mass, v.gravity, v.thrust_factor)
+        oh = rotors.hover_rotor_speed(NUMERIC, v.mass, v.gravity, v.thrust_factor)
         l, t, d = v.arm_length, v.thrust_factor, v.drag_factor
         direction = rng.uniform(-1, 1, 4) * 0.05 * oh
         gains = np.array([8 * t * oh, 4 * l * t * oh, 4 * l * t * oh, 8 * d * oh])
-        np.testing.assert_allclose(att.torque_gains(l, t, d, oh), gains[1:], rtol=1e-14)
+        np.testing.assert_allclose(mixers.torque_gains(l, t, d, oh), gains[1:], rtol=1e-14)
 
         def residual(eps):
             inc = eps * direction
-            got = _wrench(att.linear_mixer(NUMERIC, oh, *inc), v)
+            got = _wrench(mixers.linear_mixer(NUMERIC, oh, *inc), v)
             expected = np.array([v.mass * v.gravity, 0, 0, 0]) + gains * inc
             return np.abs(got - expected)
 
@@ -112,7 +113,7 @@ def test_torque_gains_match_linearised_wrench():
     lin = smix.linearised_wrench()
     s = lin["symbols"]
     oh = s["omega_h"]
-    gains = att.torque_gains(s["l"], s["t"], s["d"], oh)
+    gains = mixers.torque_gains(s["l"], s["t"], s["d"], oh)
     assert sp.simplify(lin["jacobian"] - sp.diag(8 * s["t"] * oh, *gains)) == sp.zeros(4, 4)
     assert sp.simplify(lin["hover"] - sp.Matrix([4 * s["t"] * oh**2, 0, 0, 0])) == sp.zeros(4, 1)
 
@@ -129,7 +130,7 @@ def test_printed_mixer_gives_wrong_roll_sign():
     oh_num = v.hover_rotor_speed
     d_phi = 0.01 * oh_num
     printed = _wrench(smix.linear_mixer_printed(NUMERIC, oh_num, 0.0, d_phi, 0.0, 0.0), v)
-    corrected = _wrench(att.linear_mixer(NUMERIC, oh_num, 0.0, d_phi, 0.0, 0.0), v)
+    corrected = _wrench(mixers.linear_mixer(NUMERIC, oh_num, 0.0, d_phi, 0.0, 0.0), v)
     assert printed[1] < 0 < corrected[1]
     assert printed[1] == pytest.approx(-corrected[1], rel=1e-12)
     # pitch and yaw columns are the same in both
@@ -137,14 +138,14 @@ def test_printed_mixer_gives_wrong_roll_sign():
         inc = [0.0, 0.0, 0.0, 0.0]
         inc[k] = d_phi
         np.testing.assert_allclose(_wrench(smix.linear_mixer_printed(NUMERIC, oh_num, *inc), v),
-                                   _wrench(att.linear_mixer(NUMERIC, oh_num, *inc), v), rtol=1e-14)
+                                   _wrench(mixers.linear_mixer(NUMERIC, oh_num, *inc), v), rtol=1e-14)
 
 
 @pytest.mark.parametrize("name", preset_names())
 def test_hover_speed_carries_the_weight(name):
     """(44): four rotors at Omega_h give exactly m g; hover_rotor_speed agrees with the Vehicle's."""
     v = preset(name).vehicle
-    oh = att.hover_rotor_speed(NUMERIC, v.mass, v.gravity, v.thrust_factor)
+    oh = rotors.hover_rotor_speed(NUMERIC, v.mass, v.gravity, v.thrust_factor)
     assert oh == pytest.approx(v.hover_rotor_speed, rel=1e-15)
     assert 4 * v.thrust_factor * oh**2 == pytest.approx(v.mass * v.gravity, rel=1e-14)
     wrench = _wrench([oh] * 4, v)
@@ -157,7 +158,7 @@ def test_hover_speed_carries_the_weight(name):
 
 def test_hover_rotor_speed_symbolic():
     m, g, t = sp.symbols("m g t", positive=True)
-    oh = att.hover_rotor_speed(sympy_ops(), m, g, t)
+    oh = rotors.hover_rotor_speed(sympy_ops(), m, g, t)
     assert sp.simplify(4 * t * oh**2 - m * g) == 0
     assert oh.is_positive
 
@@ -187,8 +188,8 @@ def test_net_speed_increment_gives_vertical_acceleration(rng):
         w_dot = rng.uniform(0.5, 3.0) * rng.choice([-1, 1])  # m/s^2
 
         def residual(eps):
-            d_net = att.net_speed_increment(v.mass, v.thrust_factor, oh, eps * w_dot)
-            wrench = _wrench(att.linear_mixer(NUMERIC, oh, d_net, 0.0, 0.0, 0.0), v)
+            d_net = rotors.net_speed_increment(v.mass, v.thrust_factor, oh, eps * w_dot)
+            wrench = _wrench(mixers.linear_mixer(NUMERIC, oh, d_net, 0.0, 0.0, 0.0), v)
             np.testing.assert_allclose(wrench[1:], 0, atol=1e-15)
             return abs((wrench[0] - v.mass * v.gravity) / v.mass - eps * w_dot)
 

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from quadsym import preset
-from quadsym.closed_loop import LoopConfig
-from quadsym.plant import hover_state
-from quadsym.simulation import initial_loop_state, run_loop
-from quadsym.trajectories import FigureEight, GoalPoints
+from quadsym.sim.closed_loop import LoopConfig
+from quadsym.sim.plant import hover_state
+from quadsym.sim.run_loop import initial_loop_state, run_loop
+from quadsym.sim.trajectories import FigureEight, GoalPoints
 
 _SPEC = importlib.util.spec_from_file_location(
     "numpy_loop", Path(__file__).resolve().parents[1] / "benchmarks" / "numpy_loop.py")

@@ -1,9 +1,9 @@
-"""The PID derived from the backstepping law by SymPy equals the closed forms of quadsym.gains."""
+"""The PID derived from the backstepping law by SymPy equals the closed forms of quadsym.design.gains."""
 
 import pytest
 import sympy as sp
 
-from quadsym import gains as closed
+from quadsym.design import gains as closed
 from quadsym import integrator_initial_condition
 from quadsym.derivations import pid as spid
 
@@ -44,7 +44,7 @@ def test_derived_gains_equal_closed_form(axis):
 
 @pytest.mark.parametrize("axis", AXES)
 def test_dropped_constant_vanishes_only_for_integrator_start(axis):
-    """The term (29)-(30) drop is zero iff sigma(0) = -e(0)/lam, the start quadsym.pid uses."""
+    """The term (29)-(30) drop is zero iff sigma(0) = -e(0)/lam, the start quadsym.laws.pid uses."""
     d = spid.derive_pid()
     s = d["symbols"]
     j = AXES.index(axis)

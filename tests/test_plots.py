@@ -4,7 +4,7 @@ import matplotlib
 import pytest
 
 from quadsym import design_gains, preset
-from quadsym.plots import pole_map_plot
+from quadsym.outputs.plots import pole_map_plot
 
 
 @pytest.fixture

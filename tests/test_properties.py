@@ -13,7 +13,7 @@ ones, checked three independent ways:
   yaw; no small-angle algebra of the test's own.
 
 The designed poles are computed here from wn, zeta, lam alone, never from
-``quadsym.gains``. The inverse kinematics (17)-(19) are checked through the
+``quadsym.design.gains``. The inverse kinematics (17)-(19) are checked through the
 forward map F = f R(eta)^T e_3, written here from elementary rotations
 (3-2-1: R^T = Rz(psi) Ry(theta) Rx(phi)) and also taken from the library's
 model (6).
@@ -38,10 +38,10 @@ from hypothesis import strategies as st
 
 from quadsym import (AxisDesign, Design, ParameterError, Vehicle, backstepping_function, default_lam,
                      design_gains, model_functions, pid_function, preset)
-from quadsym import equations as eq
-from quadsym.backend import casadi_ops
-from quadsym.closed_loop import LoopConfig
-from quadsym.codegen_functions import STATUS_BITS, export_functions, outer_vector
+from quadsym.laws import equations as eq
+from quadsym.laws.backend import casadi_ops
+from quadsym.sim.closed_loop import LoopConfig
+from quadsym.export.functions import STATUS_BITS, export_functions, outer_vector
 
 EPS = np.finfo(float).eps
 FAST = settings(max_examples=200, deadline=None)

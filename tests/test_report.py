@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from quadsym import design_gains, preset
-from quadsym.experiments import PAPER
-from quadsym.fault_cases import FAULT_CASES
+from quadsym.experiments.section8 import PAPER
+from quadsym.experiments.fault_cases import FAULT_CASES
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ from scipy.linalg import expm
 from scipy.signal import lti, step
 
 from quadsym import design_gains, preset
-from quadsym.response import outer_loop_responses
+from quadsym.linear.response import outer_loop_responses
 
 
 @pytest.mark.parametrize("name", ["ardrone2", "crazyflie"])

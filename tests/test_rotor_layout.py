@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from quadsym import preset
-from quadsym.attitude_equations import rotor_wrench
-from quadsym.backend import casadi_ops
+from quadsym.laws.rotors import rotor_wrench
+from quadsym.laws.backend import casadi_ops
 
-# documented layout (quadsym.attitude_equations): + frame, z up, x forward
+# documented layout (quadsym.laws.rotors): + frame, z up, x forward
 POSITIONS = np.array([[1, 0, 0], [0, -1, 0], [-1, 0, 0], [0, 1, 0]], dtype=float)
 # spin seen from above: -1 clockwise, +1 counter-clockwise; the reaction torque on the body is -spin d Omega^2 z
 SPIN_FROM_39 = np.array([-1, 1, -1, 1])

@@ -1,6 +1,6 @@
 """Missions flown as in the paper: each scenario's metrics against an independent prediction.
 
-The prediction is the linearised complete loop (``quadsym.linearize``) driven
+The prediction is the linearised complete loop (``quadsym.linear.linearize``) driven
 by the same reference: the nonlinear, FSM-driven simulation must agree with it
 where the vehicle stays near hover, and the flight must go through the modes.
 """
@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from quadsym import preset
-from quadsym.linearize import linear_prediction
-from quadsym.metrics import err_percent, error_norms, window_mask
-from quadsym.scenario_metrics import scenario_metrics
-from quadsym.simulation import simulate
+from quadsym.linear.linearize import linear_prediction
+from quadsym.sim.metrics import err_percent, error_norms, window_mask
+from quadsym.sim.scenario_metrics import scenario_metrics
+from quadsym.missions.mission import simulate
 
 
 def _window_prediction(result):
@@ -46,8 +46,8 @@ def test_square_cross_track_bounded_by_linear_prediction():
     result = simulate(preset("ardrone2"), "square", "pid")
     metrics = scenario_metrics(result, "square")
     rows, predicted = _window_prediction(result)
-    from quadsym.metrics import cross_track_error
-    from quadsym.trajectories import square_goal_points
+    from quadsym.sim.metrics import cross_track_error
+    from quadsym.sim.trajectories import square_goal_points
 
     corners = np.vstack([[0.0, 0.0, 0.75], square_goal_points()])[[0, 2, 4, 6, 8]]
     window = window_mask(result.t[rows], metrics["window_s"])

@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 
 from quadsym import ParameterError
-from quadsym import trajectories as tr
+from quadsym.sim import trajectories as tr
 from quadsym.derivations import trajectory as dtraj
 
 H = 1e-5  # central-difference step (s): truncation ~H^2, rounding ~1e-16/H, both far below 1e-6

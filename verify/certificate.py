@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from quadsym.gains import design_gains, designed_roots
+from quadsym.design.gains import design_gains, designed_roots
 
 from .claims import Claim
 from .roots import check_roots
@@ -104,7 +104,7 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     Parameters
     ----------
     design : Design
-        The design to verify (its PID loop, :class:`~quadsym.closed_loop.LoopConfig`).
+        The design to verify (its PID loop, :class:`~quadsym.sim.closed_loop.LoopConfig`).
     rate : float
         Controller rate (Hz) of the sampled-loop claims and the flights.
     attitude_lag : float
@@ -125,8 +125,8 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     ParameterError
         If ``rate`` is not > 0 or ``attitude_lag`` is not a finite number >= 0.
     """
-    from quadsym.closed_loop import LoopConfig
-    from quadsym.params import _positive
+    from quadsym.sim.closed_loop import LoopConfig
+    from quadsym.common.checks import positive as _positive
 
     from . import margins as mg
     from .full_loop import full_loop_poles, sampled_loop_poles
@@ -134,8 +134,8 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
 
     from numbers import Real
 
-    from quadsym.errors import ParameterError
-    from quadsym.params import Design
+    from quadsym.common.errors import ParameterError
+    from quadsym.design.params import Design
 
     if not isinstance(design, Design):
         raise ParameterError("design", design, "a quadsym.Design (e.g. quadsym.preset('ardrone2'))")
@@ -184,8 +184,8 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     details = {"full_loop": full.to_dict(), "sampled_loop": sampled.to_dict(), "error_dynamics_check": lyap}
     figures = {"full": full, "sampled": sampled, "gains": gains}
     if fly:
-        from quadsym.scenario_metrics import scenario_metrics
-        from quadsym.simulation import simulate
+        from quadsym.sim.scenario_metrics import scenario_metrics
+        from quadsym.missions.mission import simulate
 
         tilts = {}
         for scenario in TILT_SCENARIOS:
@@ -209,6 +209,8 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
 
 
 def _markdown(cert):
+    from quadsym.common.markdown import table
+
     m = cert.margins
     lines = [
         f"# Verification certificate: design `{cert.design_name}`",
@@ -218,11 +220,10 @@ def _markdown(cert):
         "",
         f"**Overall: {'PASS' if cert.passed else 'FAIL'}**",
         "",
-        "| claim | value | bound | result |",
-        "|---|---|---|---|",
+        *table(["claim", "value", "bound", "result"],
+               [(c.name, f"{c.value:.4g}", f"{c.relation} {c.bound:.4g}", "pass" if c.passed else "**FAIL**")
+                for c in cert.claims]),
     ]
-    for c in cert.claims:
-        lines.append(f"| {c.name} | {c.value:.4g} | {c.relation} {c.bound:.4g} | {'pass' if c.passed else '**FAIL**'} |")
     lines += [
         "",
         "## How far the guarantee survives a real inner loop",
@@ -249,12 +250,11 @@ def _markdown(cert):
             f"  (largest {f['max_L_dot']:.3g}); there the median |F~_d| is {f['force_error_where_positive']:.3g} N, against "
             f"{f['force_error_elsewhere']:.3g} N elsewhere: the increase comes from the inner loop's force error.",
         ]
-    lines += ["", "## Poles of the complete loop (continuous), designed ones identified", "",
-              "| axis | designed | found | deviation |", "|---|---|---|---|"]
-    for axis, rows in full["designed"].items():
-        for row in rows:
-            d, f = row["designed"], row["found"]
-            lines.append(f"| {axis} | {d[0]:.4f}{d[1]:+.4f}j | {f[0]:.4f}{f[1]:+.4f}j | {100 * row['deviation']:.2f} % |")
+    lines += ["", "## Poles of the complete loop (continuous), designed ones identified", ""]
+    lines += table(["axis", "designed", "found", "deviation"],
+                   [(axis, f"{row['designed'][0]:.4f}{row['designed'][1]:+.4f}j",
+                     f"{row['found'][0]:.4f}{row['found'][1]:+.4f}j", f"{100 * row['deviation']:.2f} %")
+                    for axis, rows in full["designed"].items() for row in rows])
     lines += ["", "Other poles (attitude, yaw, motors): " + ", ".join(
         f"{o['pole'][0]:.2f}{o['pole'][1]:+.2f}j (zeta {o['zeta']:.2f})" for o in full["others"]), "",
         "![poles](poles.png)", "", "![Lyapunov function](lyapunov.png)", "", "![error step response](step.png)", ""]
@@ -280,10 +280,10 @@ def write_certificate(cert, out, force=False):
 
     Raises
     ------
-    quadsym.flight_output.OutputExistsError
+    quadsym.outputs.flight_files.OutputExistsError
         If a file exists and ``force`` is False.
     """
-    from quadsym.flight_output import OutputExistsError
+    from quadsym.common.errors import OutputExistsError
 
     from .certificate_plots import lyapunov_plot, pole_plot, step_plot
 

@@ -115,10 +115,10 @@ def step_plot(cert, path):
     path : str or os.PathLike
         PNG file to write.
     """
-    from quadsym.closed_loop import LoopConfig
-    from quadsym.linearize import hover_equilibrium
-    from quadsym.response import outer_loop_responses
-    from quadsym.simulation import run_loop
+    from quadsym.sim.closed_loop import LoopConfig
+    from quadsym.linear.linearize import hover_equilibrium
+    from quadsym.linear.response import outer_loop_responses
+    from quadsym.sim.run_loop import run_loop
 
     from matplotlib.figure import Figure
 

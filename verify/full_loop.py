@@ -1,21 +1,21 @@
 """Poles of the complete closed loop (plant + inner attitude loop + outer law) about hover.
 
 The continuous-time loop is assembled from the same pieces the simulation
-uses (``quadsym.closed_loop.inner_law``, ``outer_law``, ``quadsym.plant``),
+uses (``quadsym.sim.closed_loop.inner_law``, ``outer_law``, ``quadsym.sim.plant``),
 linearised with CasADi Jacobians, and its poles and damping computed with
 python-control (``poles``, ``damp``). The designed poles (-lambda and the
 pair, per axis) are identified among them by a best one-to-one matching;
 the rest (attitude, yaw, motors) are reported. The sampled-data loop at the
 controller rate is the Jacobian of the outer-period map
-(``quadsym.linearize``), whose z-plane poles are compared with exp(s T).
+(``quadsym.linear.linearize``), whose z-plane poles are compared with exp(s T).
 """
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from quadsym.closed_loop import inner_law, outer_law
-from quadsym.gains import design_gains, designed_roots
-from quadsym.plant import plant_rhs
+from quadsym.sim.closed_loop import inner_law, outer_law
+from quadsym.design.gains import design_gains, designed_roots
+from quadsym.sim.plant import plant_rhs
 
 __all__ = ["continuous_loop_matrix", "PoleReport", "full_loop_poles", "sampled_loop_poles"]
 
@@ -45,7 +45,7 @@ def continuous_loop_matrix(cfg, point=(0.0, 0.0, 0.75)):
     """
     import casadi as ca
 
-    from quadsym.backend import casadi_ops
+    from quadsym.laws.backend import casadi_ops
 
     v = cfg.design.vehicle
     lag = cfg.motor_lag and v.motor_time_constant > 0
@@ -178,14 +178,14 @@ def sampled_loop_poles(cfg):
     ----------
     cfg : LoopConfig
         The closed loop; its outer-period map is linearised by
-        :func:`quadsym.linearize.linearized_loop`, T = 1 / ``cfg.rate`` (s).
+        :func:`quadsym.linear.linearize.linearized_loop`, T = 1 / ``cfg.rate`` (s).
 
     Returns
     -------
     PoleReport
         ``poles`` and the ``found`` values are z; ``designed`` holds exp(s T).
     """
-    from quadsym.linearize import linearized_loop
+    from quadsym.linear.linearize import linearized_loop
 
     a, _, _, _ = linearized_loop(cfg)
     z = np.linalg.eigvals(a)

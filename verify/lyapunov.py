@@ -79,7 +79,7 @@ def check_error_dynamics(samples=2000, steps=200, seed=0):
     """
     rng = np.random.default_rng(seed)
     m, kr, ki, p1, r, rho = _random_batch(samples, rng)
-    from quadsym.buffers import evaluate
+    from quadsym.sim.buffers import evaluate
 
     fn = lyapunov_function().map(samples)
     # exact step of each axis' (r, rho) system over a tenth of its slowest time scale
@@ -134,7 +134,7 @@ def along_flight(result, p1=(1.0, 1.0, 1.0)):
     Parameters
     ----------
     result : SimulationResult
-        From :func:`quadsym.simulation.simulate` with ``controller="backstepping"``.
+        From :func:`quadsym.missions.mission.simulate` with ``controller="backstepping"``.
     p1 : 3 floats
         Diagonal of P1.
 
@@ -146,8 +146,10 @@ def along_flight(result, p1=(1.0, 1.0, 1.0)):
         L_dot > 0), ``max_L_dot``, ``force_error_where_positive`` and ``force_error_elsewhere``
         (median |F~_d| in N).
     """
-    from quadsym import backstepping_function, model_functions, tracker_parameters
-    from quadsym.errors import ParameterError
+    from quadsym.laws.backstepping import backstepping_function
+    from quadsym.laws.model import model_functions
+    from quadsym.laws.tracker_params import tracker_parameters
+    from quadsym.common.errors import ParameterError
 
     cfg = result.config
     if cfg.controller != "backstepping":

@@ -105,7 +105,7 @@ def sampled_axis_poles(gravity, p, i, d, rate, tau=0.0):
     The plant (position, velocity[, angle]) driven by the held command is
     discretised with ``control.c2d(..., "zoh")``; the PID reads the sampled
     position and velocity, its integrator is sigma_{k+1} = sigma_k + T e_k
-    (as ``quadsym.closed_loop`` does).
+    (as ``quadsym.sim.closed_loop`` does).
 
     Parameters
     ----------

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from quadsym.gains import design_gains, designed_pair, designed_roots
+from quadsym.design.gains import design_gains, designed_pair, designed_roots
 
 from .claims import Claim
 
@@ -78,23 +78,20 @@ def main(argv=None):
     int
         Exit status: 0 if every claim passes, 1 if one fails, 2 on a bad design.
     """
-    from quadsym.cli import ModuleParser, design_from_args
-    from quadsym.errors import QuadsymError
+    from quadsym.design.options import DesignParser
 
-    parser = ModuleParser(prog="python -m quadsym.verify.roots", description=__doc__.splitlines()[0],
-                          design_options=True)
+    parser = DesignParser(prog="python -m quadsym.verify.roots", description=__doc__.splitlines()[0])
     parser.add_argument("--out", metavar="DIR", help="write roots.json and poles.png here")
     parser.add_argument("--json", action="store_true", help="print the claims as JSON")
-    args = parser.parse_args(argv)
-    try:
-        gains = design_gains(design_from_args(args))
-    except QuadsymError as exc:
-        return parser.fail(exc)
+    args, design = parser.parse_design(argv)
+    if design is None:
+        return 2
+    gains = design_gains(design)
     claims = check_roots(gains)
     passed = all(c.passed for c in claims)
     report = {"design": gains.design.name, "passed": passed, "claims": [c.to_dict() for c in claims]}
     if args.out:
-        from quadsym.plots import pole_map_plot
+        from quadsym.outputs.plots import pole_map_plot
 
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)

@@ -3,7 +3,7 @@
  * C of the same law (handwritten_backstepping.c), same inputs, same binary, same run.
  *
  * usage: bench_harness PASSES REPEATS prm0 ... prm24
- *   prm: the outer parameter vector (quadsym.codegen_functions.outer_vector), OUTER_LAYOUT order.
+ *   prm: the outer parameter vector (quadsym.export.functions.outer_vector), OUTER_LAYOUT order.
  *        bench_harness sil REFERENCE.csv REPEATS
  *   the export's quadsym_sil_run over the whole reference, in process (no CSV I/O, no process start-up):
  *   median wall time and real-time factor.

@@ -1,9 +1,9 @@
 /*
  * Hand-written C99 of one outer step of the exact backstepping law, for benchmarks/bench_c_step.py.
  *
- * The same step as the generated quadsym_outer (quadsym.closed_loop.outer_update with the law of
- * quadsym.backstepping): inputs meas[6] (position, velocity), ref[9] (position, velocity, acceleration),
- * integ[3] (rho = int r dt), armed, prm[25] in quadsym.codegen_functions.OUTER_LAYOUT order
+ * The same step as the generated quadsym_outer (quadsym.sim.closed_loop.outer_update with the law of
+ * quadsym.laws.backstepping): inputs meas[6] (position, velocity), ref[9] (position, velocity, acceleration),
+ * integ[3] (rho = int r dt), armed, prm[25] in quadsym.export.functions.OUTER_LAYOUT order
  * (m, g, lam[3], kr[3], ki[3], p[3], i[3], d[3], fz_min, tilt, thrust_min, thrust_max, period);
  * outputs cmd[5] (phi_d, theta_d, psi_d, mu_d, w_d_dot), integ_next[3] and status
  * (1 tilt x, 2 tilt y, 4 thrust, 8 f_z floor, as a double like the generated code's).

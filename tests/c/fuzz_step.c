@@ -5,7 +5,7 @@
  *                  mass=KG gravity=G att_limit=R
  *
  * Compile with -DFUZZ_I_TILT, -DFUZZ_I_THRUST_MIN, -DFUZZ_I_THRUST_MAX (indices into params.outer) and
- * -DFUZZ_I_OMEGA_MAX, -DFUZZ_I_ATT_LIMIT (into params.inner), from quadsym.codegen_functions' layouts.
+ * -DFUZZ_I_OMEGA_MAX, -DFUZZ_I_ATT_LIMIT (into params.inner), from quadsym.export.functions' layouts.
  * The limits are arguments, taken by the caller from the Python design (LoopConfig), not from the
  * controller under test; the controller's own defaults are read only to be compared with them
  * (param_mismatch). Each of the N iterations is one quadsym_outer_step() followed by

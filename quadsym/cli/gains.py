@@ -1,0 +1,30 @@
+"""``quadsym gains``: PID gains and closed-loop roots of a design."""
+
+import json
+
+from quadsym.cli.subcommand import Subcommand
+from quadsym.design.options import add_design_options, design_from_args
+
+__all__ = ["COMMAND"]
+
+
+def _arguments(parser):
+    """The options of ``quadsym gains``."""
+    add_design_options(parser)
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _run(args):
+    """Print the gains table, or one JSON object."""
+    from quadsym.design.gains import design_gains
+    from quadsym.outputs.gains_text import gains_table
+
+    gains = design_gains(design_from_args(args))
+    if args.json:
+        print(json.dumps(gains.to_dict()))
+    else:
+        print(gains_table(gains))
+    return 0
+
+
+COMMAND = Subcommand("gains", "PID gains and closed-loop roots of a design", _arguments, _run)

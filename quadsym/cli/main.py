@@ -1,0 +1,59 @@
+"""The ``quadsym`` command line: the parser of every subcommand, and one-line errors.
+
+Bad input of any kind exits with code 2 and one line on stderr; no traceback.
+"""
+
+import sys
+
+from quadsym.cli import export_c, gains, simulate, verify
+from quadsym.common.errors import QuadsymError
+from quadsym.common.parsing import CommandParser
+
+__all__ = ["main", "build_parser", "COMMANDS"]
+
+#: The subcommands, in the order of the flow.
+COMMANDS = tuple(module.COMMAND for module in (gains, simulate, verify, export_c))
+
+
+def build_parser():
+    """The parser of ``quadsym`` and its subcommands.
+
+    Returns
+    -------
+    CommandParser
+        The parser; each subcommand sets ``args.run``.
+    """
+    parser = CommandParser(prog="quadsym", description="Backstepping-designed PID for quadrotors.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=CommandParser)
+    sub.required = True
+    for command in COMMANDS:
+        command.add_to(sub)
+    return parser
+
+
+def main(argv=None):
+    """Run the CLI.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments without the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit code: 0 done, 1 a verification claim failed, 2 bad input (one
+        line on stderr names what is wrong; nothing is written).
+    """
+    parser = build_parser()
+    command = "quadsym"
+    try:
+        args = parser.parse_args(argv)
+        command = f"quadsym {args.command}"
+        return args.run(args)
+    except (QuadsymError, OSError) as exc:  # OSError: a file that cannot be read or written
+        if isinstance(exc, BrokenPipeError):
+            return 0
+        message = " ".join(str(exc).split())  # one line, whatever the message held
+        print(f"{getattr(exc, 'prog', None) or command}: error: {message}", file=sys.stderr)
+        return 2

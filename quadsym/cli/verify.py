@@ -1,0 +1,58 @@
+"""``quadsym verify``: verify a design and write its certificate (exit 1 if a claim fails)."""
+
+import json
+
+from quadsym.common.files import check_out, write_staged
+from quadsym.common.parsing import UsageError, number, outer_rate
+from quadsym.cli.subcommand import Subcommand
+from quadsym.design.options import add_design_options, design_from_args
+
+__all__ = ["COMMAND"]
+
+
+def _arguments(parser):
+    """The options of ``quadsym verify``."""
+    add_design_options(parser)
+    parser.add_argument("--attitude-lag", default="0", metavar="TAU",
+                        help="inner loop as a first-order lag of TAU s on each angle (default 0: ideal)")
+    parser.add_argument("--rate", default="100", metavar="HZ", help="controller rate (Hz), a divisor of 500")
+    parser.add_argument("--out", metavar="DIR", help="write certificate.md, certificate.json and figures here")
+    parser.add_argument("--force", action="store_true", help="overwrite an existing certificate")
+    parser.add_argument("--no-flights", action="store_true", help="skip the simulated flights (faster)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _run(args):
+    """Certify the design; print the claims (or one JSON object) and write the certificate."""
+    design = design_from_args(args)
+    rate = outer_rate(args.rate)
+    lag = number("--attitude-lag", args.attitude_lag)
+    if lag < 0:
+        raise UsageError(f"--attitude-lag must be >= 0 (s), got {args.attitude_lag!r}")
+    if args.out is not None:
+        from quadsym.verify.certificate import CERTIFICATE_FILES
+
+        check_out(args.out, CERTIFICATE_FILES, args.force)
+    from quadsym.verify.certificate import certify, write_certificate
+
+    cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights)
+    paths = {}
+    if args.out is not None:
+        paths = write_staged(args.out, args.force, lambda directory: write_certificate(cert, directory))
+    report = cert.to_dict()
+    if args.json:
+        print(json.dumps({"passed": report["passed"], "claims": report["claims"], "margins": report["margins"],
+                          "paths": paths}))
+    else:
+        for c in cert.claims:
+            print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.value:.4g} ({c.relation} {c.bound:.4g})")
+        m = cert.margins
+        print(f"margins: attitude lag {m['attitude_lag_s']:.3f} s, controller rate >= {m['min_rate_hz']:.1f} Hz, "
+              f"mass error {m['mass_error_pct']:.1f} %")
+        for path in paths.values():
+            print(f"wrote {path}")
+        print("certificate:", "PASS" if cert.passed else "FAIL")
+    return 0 if cert.passed else 1
+
+
+COMMAND = Subcommand("verify", "verify a design and write its certificate (exit 1 if a claim fails)", _arguments, _run)

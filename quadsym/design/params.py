@@ -1,0 +1,305 @@
+"""Typed, validated parameters: the vehicle and the per-axis design.
+
+Every number is checked when the object is made, so an object that exists is
+valid: positive, finite, of the right count. Bad values raise
+:class:`~quadsym.common.errors.ParameterError` (a ``ValueError``) naming the
+parameter, the value and what is allowed.
+"""
+
+import math
+from dataclasses import dataclass, field, replace
+from numbers import Real
+
+from quadsym.common.checks import positive as _positive
+from quadsym.common.errors import ParameterError
+
+__all__ = ["STANDARD_GRAVITY", "AXES", "DEFAULT_ATTITUDE", "Vehicle", "AxisDesign", "Design", "default_lam"]
+
+#: Standard gravity (m/s^2), the conventional value (CGPM 1901, ISO 80000-3).
+STANDARD_GRAVITY = 9.80665
+
+#: Axis names in the order used everywhere: Earth-frame x, y, z.
+AXES = ("x", "y", "z")
+
+
+def _three(name, values):
+    """``values`` as a list of 3 (x, y, z), or None; anything else raises."""
+    if values is None:
+        return None
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__len__") or len(values) != 3:
+        raise ParameterError(name, values, "three numbers (x, y, z)")
+    return list(values)
+
+
+def default_lam(natural_frequency, damping_ratio):
+    """Default sliding-surface weight lambda of eq. (9): ``zeta * wn`` (1/s).
+
+    Why this value: the outer loop's error polynomial is
+    ``(s + lam)(s^2 + 2 zeta wn s + wn^2)`` (see ``derivations.pid``). With
+    ``lam = zeta wn`` the real pole sits under the designed complex pair, so
+    the integral mode decays exactly as fast as the designed envelope
+    ``exp(-zeta wn t)``: no slower tail spoils the designed settling time,
+    while P and D stay as small as that allows (both grow with lam, and with
+    them the sensitivity to attitude lag and position noise).
+    For ``zeta >= 1`` the slowest designed pole ``wn(zeta - sqrt(zeta^2-1))``
+    is used instead, for the same reason.
+
+    Parameters
+    ----------
+    natural_frequency : float
+        Designed natural frequency wn (rad/s).
+    damping_ratio : float
+        Designed damping ratio zeta (dimensionless).
+
+    Returns
+    -------
+    float
+        lambda (1/s).
+    """
+    natural_frequency = _positive("wn", natural_frequency, "rad/s")
+    damping_ratio = _positive("zeta", damping_ratio, "")
+    if damping_ratio < 1.0:
+        return damping_ratio * natural_frequency
+    # wn (zeta - sqrt(zeta^2 - 1)) written without cancellation or overflow of zeta^2
+    return natural_frequency / (damping_ratio + math.sqrt(damping_ratio - 1.0) * math.sqrt(damping_ratio + 1.0))
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Rigid quadrotor parameters (eqs. 2, 3, 39, 40).
+
+    Parameters
+    ----------
+    name : str
+        Short name, for tables and file names.
+    mass : float
+        Mass m (kg).
+    arm_length : float
+        Distance l from the centre of mass to each rotor axis (m).
+    thrust_factor : float
+        Rotor thrust factor t: thrust = t * Omega^2 (N s^2 = N/(rad/s)^2).
+    drag_factor : float
+        Rotor drag factor d: reaction torque = d * Omega^2 (N m s^2).
+    inertia : tuple of 3 floats
+        Principal moments of inertia (Ixx, Iyy, Izz) in the body frame (kg m^2).
+    gravity : float, optional
+        Gravitational acceleration g (m/s^2). Default: standard gravity.
+    max_rotor_speed : float, optional
+        Largest rotor speed (rad/s). Default: sqrt(2) Omega_h, a
+        thrust-to-weight ratio of 2 (ASSUMPTION where no figure is known).
+    motor_time_constant : float, optional
+        First-order lag of the rotor speed behind its command (s); 0 means
+        the rotors follow instantly. Default 0.
+    notes : dict, optional
+        Where each value comes from; not validated, not compared.
+
+    Examples
+    --------
+    >>> Vehicle("toy", mass=0.5, arm_length=0.2, thrust_factor=1e-5,
+    ...         drag_factor=2e-7, inertia=(3e-3, 3e-3, 5e-3)).mass
+    0.5
+    """
+
+    name: str
+    mass: float
+    arm_length: float
+    thrust_factor: float
+    drag_factor: float
+    inertia: tuple
+    gravity: float = STANDARD_GRAVITY
+    max_rotor_speed: float = None
+    motor_time_constant: float = 0.0
+    notes: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ParameterError("vehicle name", self.name, "a non-empty string")
+        set_ = object.__setattr__
+        set_(self, "mass", _positive("mass", self.mass, "kg"))
+        set_(self, "arm_length", _positive("arm_length", self.arm_length, "m"))
+        set_(self, "thrust_factor", _positive("thrust_factor", self.thrust_factor, "N s^2"))
+        set_(self, "drag_factor", _positive("drag_factor", self.drag_factor, "N m s^2"))
+        set_(self, "gravity", _positive("g", self.gravity, "m/s^2"))
+        inertia = self.inertia
+        if isinstance(inertia, (str, bytes)) or not hasattr(inertia, "__len__") or len(inertia) != 3:
+            raise ParameterError("inertia", inertia, "three numbers (Ixx, Iyy, Izz) in kg m^2")
+        inertia = tuple(_positive(f"inertia[{i}]", v, "kg m^2") for i, v in enumerate(inertia))
+        # Rigid-body law: each principal moment is at most the sum of the other two.
+        a, b, c = inertia
+        if a > b + c or b > a + c or c > a + b:
+            raise ParameterError(
+                "inertia", inertia, "principal moments of a rigid body (each <= sum of the other two)"
+            )
+        set_(self, "inertia", inertia)
+        hover = math.sqrt(self.mass * self.gravity / (4.0 * self.thrust_factor))
+        if self.max_rotor_speed is None:
+            set_(self, "max_rotor_speed", math.sqrt(2.0) * hover)
+        else:
+            set_(self, "max_rotor_speed", _positive("max_rotor_speed", self.max_rotor_speed, "rad/s"))
+        lag = self.motor_time_constant
+        try:
+            valid = not isinstance(lag, bool) and isinstance(lag, Real) and math.isfinite(lag) and lag >= 0
+        except OverflowError:  # an int too large for a float
+            valid = False
+        if not valid:
+            raise ParameterError("motor_time_constant", lag, "a finite number >= 0 (s)")
+        set_(self, "motor_time_constant", float(lag))
+
+    @property
+    def hover_rotor_speed(self):
+        """Rotor speed at hover, Omega_h = sqrt(m g / (4 t)) (rad/s)."""
+        return math.sqrt(self.mass * self.gravity / (4.0 * self.thrust_factor))
+
+    def to_dict(self):
+        """Plain-JSON view of the numbers (SI units).
+
+        Returns
+        -------
+        dict
+            ``name``, ``mass`` (kg), ``g`` (m/s^2), ``arm_length`` (m),
+            ``thrust_factor`` (N s^2), ``drag_factor`` (N m s^2), ``inertia``
+            (list of 3, kg m^2), ``max_rotor_speed`` (rad/s) and
+            ``motor_time_constant`` (s).
+        """
+        return {
+            "name": self.name,
+            "mass": self.mass,
+            "g": self.gravity,
+            "arm_length": self.arm_length,
+            "thrust_factor": self.thrust_factor,
+            "drag_factor": self.drag_factor,
+            "inertia": list(self.inertia),
+            "max_rotor_speed": self.max_rotor_speed,
+            "motor_time_constant": self.motor_time_constant,
+        }
+
+
+@dataclass(frozen=True)
+class AxisDesign:
+    """Design of one outer-loop axis: eq. (15) and the lambda of eq. (9).
+
+    Parameters
+    ----------
+    natural_frequency : float
+        wn (rad/s) of the sliding-variable dynamics (14).
+    damping_ratio : float
+        zeta (dimensionless) of (14).
+    lam : float, optional
+        lambda (1/s) of the sliding variable r = de/dt + lambda e (9).
+        Default: :func:`default_lam`.
+    axis : str, optional
+        Axis name, used in error messages only.
+    """
+
+    natural_frequency: float
+    damping_ratio: float
+    lam: float = None
+    axis: str = field(default="", compare=False)
+
+    def __post_init__(self):
+        where = f" ({self.axis} axis)" if self.axis else ""
+        wn = _positive(f"wn{where}", self.natural_frequency, "rad/s")
+        zeta = _positive(f"zeta{where}", self.damping_ratio, "")
+        lam = default_lam(wn, zeta) if self.lam is None else _positive(f"lam{where}", self.lam, "1/s")
+        object.__setattr__(self, "natural_frequency", wn)
+        object.__setattr__(self, "damping_ratio", zeta)
+        object.__setattr__(self, "lam", lam)
+
+
+#: Default inner-loop design (roll, pitch, yaw). ASSUMPTION: an attitude loop about ten
+#: times faster than the outer loops' ~1 rad/s (roll/pitch 8 rad/s, yaw 4 rad/s), well damped.
+DEFAULT_ATTITUDE = (
+    AxisDesign(8.0, 0.8, axis="roll"),
+    AxisDesign(8.0, 0.8, axis="pitch"),
+    AxisDesign(4.0, 0.8, axis="yaw"),
+)
+
+
+@dataclass(frozen=True)
+class Design:
+    """A complete design: the vehicle and one :class:`AxisDesign` per axis.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The rigid vehicle: mass, arm, rotor factors, inertia.
+    x, y, z : AxisDesign
+        Per-axis designs. x is driven by pitch, y by roll, z by thrust.
+    name : str, optional
+        Design name (defaults to the vehicle's).
+    attitude : tuple of 3 AxisDesign, optional
+        Inner attitude loop (41) designs for roll, pitch and yaw: the same
+        third-order pole placement as the outer loop, on the rotor-speed
+        input. Default :data:`DEFAULT_ATTITUDE`.
+    """
+
+    vehicle: Vehicle
+    x: AxisDesign
+    y: AxisDesign
+    z: AxisDesign
+    name: str = ""
+    attitude: tuple = None
+
+    def __post_init__(self):
+        if not isinstance(self.vehicle, Vehicle):
+            raise ParameterError("vehicle", self.vehicle, "a quadsym.Vehicle")
+        for axis in AXES:
+            if not isinstance(getattr(self, axis), AxisDesign):
+                raise ParameterError(f"design.{axis}", getattr(self, axis), "a quadsym.AxisDesign")
+        if not self.name:
+            object.__setattr__(self, "name", self.vehicle.name)
+        attitude = DEFAULT_ATTITUDE if self.attitude is None else tuple(self.attitude)
+        if len(attitude) != 3 or not all(isinstance(a, AxisDesign) for a in attitude):
+            raise ParameterError("attitude", self.attitude, "three AxisDesign (roll, pitch, yaw)")
+        object.__setattr__(self, "attitude", attitude)
+
+    @property
+    def axes(self):
+        """The three axis designs as a dict keyed ``"x"``, ``"y"``, ``"z"``."""
+        return {axis: getattr(self, axis) for axis in AXES}
+
+    def with_overrides(self, *, mass=None, gravity=None, wn=None, zeta=None, lam=None):
+        """Return a copy with some values replaced.
+
+        Parameters
+        ----------
+        mass : float, optional
+            New mass (kg).
+        gravity : float, optional
+            New g (m/s^2).
+        wn : sequence of 3 floats, optional
+            New per-axis natural frequencies (x, y, z) (rad/s).
+        zeta : sequence of 3 floats, optional
+            New per-axis damping ratios (x, y, z) (dimensionless).
+        lam : sequence of 3 floats, optional
+            New per-axis sliding-surface weights lambda (x, y, z) (1/s).
+            When wn or zeta is given and lam is not, lam is recomputed from
+            the new values by :func:`default_lam`: the old lam was chosen
+            for the old poles.
+
+        Returns
+        -------
+        Design
+            A new design; this one is unchanged (it is frozen).
+        """
+        wn, zeta, lam = (_three(name, values) for name, values in (("wn", wn), ("zeta", zeta), ("lam", lam)))
+        vehicle = self.vehicle
+        if mass is not None or gravity is not None:
+            vehicle = replace(
+                vehicle,
+                mass=vehicle.mass if mass is None else mass,
+                gravity=vehicle.gravity if gravity is None else gravity,
+            )
+        axes = {}
+        for i, axis in enumerate(AXES):
+            old = getattr(self, axis)
+            new_wn = old.natural_frequency if wn is None else wn[i]
+            new_zeta = old.damping_ratio if zeta is None else zeta[i]
+            if lam is not None:
+                new_lam = lam[i]
+            elif wn is None and zeta is None:
+                new_lam = old.lam
+            else:
+                new_lam = None
+            axes[axis] = AxisDesign(new_wn, new_zeta, new_lam, axis=axis)
+        return Design(vehicle, name=self.name, attitude=self.attitude, **axes)

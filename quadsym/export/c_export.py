@@ -1,0 +1,335 @@
+"""``quadsym export-c``: generate, render, check and write a self-contained C controller.
+
+Stages, as acados names them: **generate** (CasADi C code of the three
+Functions of ``quadsym.export.functions``, made warning-free and, for
+``float``, real single precision), **render** (the hand-written API,
+SIL runner and build files from ``quadsym.export.c_templates``), **build** (compile
+everything with ``-std=c99 -Wall -Wextra -Wpedantic -Werror`` in a staging
+directory) and only then **write**: the staging directory is renamed into
+place, so a failed export leaves nothing behind and an existing export is
+replaced only with ``force``.
+"""
+
+import math
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from quadsym.common.errors import QuadsymError
+
+__all__ = ["ExportError", "STRICT_FLAGS", "generate_sources", "export_c", "build_export", "single_precision"]
+
+#: The flags every export must compile cleanly with.
+STRICT_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
+
+_FLOAT_FUNCTIONS = ("sin", "cos", "tan", "atan2", "atan", "asin", "acos", "sqrt", "fabs", "fmax", "fmin", "exp",
+                    "log", "pow", "floor", "ceil", "tanh", "sinh", "cosh", "fmod", "copysign", "erf")
+
+
+class ExportError(QuadsymError):
+    """The export could not be written (output exists, or it does not compile)."""
+
+
+def _mark_unused_parameters(source):
+    """Insert ``(void)name;`` for each parameter a generated function does not use.
+
+    CasADi's output trips -Wunused-parameter (``iw``, ``w``, ``mem``, ...). The
+    warning stays on: the parameters are marked used where they are not.
+    """
+    pattern = re.compile(r"^(?P<head>[^\n;#]*?\b\w+\((?P<params>[^()]*)\)\s*\{)\n", re.MULTILINE)
+    out, last = [], 0
+    for match in pattern.finditer(source):
+        body_end = source.find("\n}\n", match.end())
+        body = source[match.end():body_end if body_end >= 0 else len(source)]
+        names = []
+        for decl in match.group("params").split(","):
+            decl = decl.strip()
+            if not decl or decl == "void":
+                continue
+            name = re.findall(r"\w+", decl)[-1]
+            if not re.search(rf"\b{re.escape(name)}\b", body):
+                names.append(name)
+        out.append(source[last:match.end()])
+        if names:
+            out.append("".join(f"  (void){n};\n" for n in names))
+        last = match.end()
+    out.append(source[last:])
+    return "".join(out)
+
+
+_MINMAX_HELPER = re.compile(
+    r"^casadi_real casadi_(?P<name>fmax|fmin)\(casadi_real x, casadi_real y\) \{\n.*?^\}\n",
+    re.MULTILINE | re.DOTALL)
+
+
+def _inline_min_max(source):
+    """Replace CasADi's ``casadi_fmax``/``casadi_fmin`` helpers by inlinable comparisons.
+
+    CasADi's C99 branch calls libm ``fmax``/``fmin``, which GCC does not inline
+    without ``-ffinite-math-only``: a real function call for every saturation
+    (about 7 per backstepping step; ``benchmarks/bench_c_step.py``). The
+    replacement keeps the C99 semantics of ``fmax``/``fmin``, a NaN argument
+    yields the other argument, so results are bit-identical (the sign of a zero
+    result, which C99 leaves unspecified, may differ). The helpers also become
+    ``static``: no extra symbols leave the object file.
+    """
+    def helper(match):
+        op = ">" if match.group("name") == "fmax" else "<"
+        return (f"static casadi_real casadi_{match.group('name')}(casadi_real x, casadi_real y) {{\n"
+                f"  /* C99 {match.group('name')} semantics: a NaN argument yields the other one */\n"
+                f"  return (x {op} y || y != y) ? x : y;\n"
+                "}\n")
+    return _MINMAX_HELPER.sub(helper, source)
+
+
+def single_precision(source):
+    """Make generated C real single precision: float math functions and float literals.
+
+    ``casadi_real=float`` alone only renames the type: ``sin`` would still be the
+    double function and ``0.5`` a double constant. Here every libm call gets its
+    ``f`` form (``sinf``, ``atan2f``, ``sqrtf``, ...) and every floating literal a
+    ``F`` suffix.
+
+    Parameters
+    ----------
+    source : str
+        Generated C text.
+
+    Returns
+    -------
+    str
+        The same text with ``f``-suffixed libm calls and ``F``-suffixed literals.
+    """
+    functions = "|".join(_FLOAT_FUNCTIONS)
+    source = re.sub(rf"(?<![\w.])({functions})\(", r"\1f(", source)
+    literal = r"(?<![\w.])(\d+\.\d*(?:[eE][+-]?\d+)?|\d*\.\d+(?:[eE][+-]?\d+)?|\d+[eE][+-]?\d+)(?![\w.])"
+    return re.sub(literal, r"\1F", source)
+
+
+def generate_sources(cfg, precision="double"):
+    """The generated code: ``{"quadsym_generated.c": text, "quadsym_generated.h": text}`` and the work sizes.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop whose three Functions are generated
+        (:func:`quadsym.export.functions.export_functions`).
+    precision : {"double", "float"}
+        "float" rewrites the code with :func:`single_precision`.
+
+    Returns
+    -------
+    files : dict
+        File name -> C text of ``quadsym_generated.c`` and ``.h``.
+    sizes : dict
+        ``sz_arg``, ``sz_res``, ``sz_iw``, ``sz_w``: the largest work sizes
+        of the three Functions.
+
+    Raises
+    ------
+    ExportError
+        If a Function has free variables.
+    """
+    import casadi as ca
+
+    from quadsym.export.functions import export_functions
+
+    functions = export_functions(cfg)
+    with tempfile.TemporaryDirectory() as tmp:
+        gen = ca.CodeGenerator("quadsym_generated.c", {"with_header": True, "prefix": "quadsym_"})
+        for fn in functions.values():
+            if fn.has_free():
+                raise ExportError(f"{fn.name()} has free variables")
+            gen.add(fn)
+        gen.generate(tmp + os.sep)
+        c_text = Path(tmp, "quadsym_generated.c").read_text()
+        h_text = Path(tmp, "quadsym_generated.h").read_text()
+    include = '#include "quadsym_config.h"\n'
+    c_text = include + _inline_min_max(_mark_unused_parameters(c_text))
+    h_text = include + h_text
+    if precision == "float":
+        c_text = single_precision(c_text)
+    sizes = {
+        "sz_arg": max(int(f.sz_arg()) for f in functions.values()),
+        "sz_res": max(int(f.sz_res()) for f in functions.values()),
+        "sz_iw": max(int(f.sz_iw()) for f in functions.values()),
+        "sz_w": max(int(f.sz_w()) for f in functions.values()),
+    }
+    return {"quadsym_generated.c": c_text, "quadsym_generated.h": h_text}, sizes
+
+
+def _c_number(value, precision):
+    text = repr(float(value))
+    if "e" not in text and "." not in text:
+        text += ".0"
+    return text + ("F" if precision == "float" else "")
+
+
+def _layout_doc(layout):
+    out, k = [], 0
+    for name, size, unit in layout:
+        out.append(f"[{k}{'..' + str(k + size - 1) if size > 1 else ''}] {name} ({unit})")
+        k += size
+    return ", ".join(out)
+
+
+def render_sources(cfg, precision, sizes):
+    """The hand-written files, filled in for ``cfg``."""
+    from quadsym.common.version import __version__
+    from quadsym.export import c_templates as t
+    from quadsym.export.functions import INNER_LAYOUT, OUTER_LAYOUT, inner_vector, outer_vector
+    from quadsym.sim.trajectories import FigureEight
+
+    outer, inner = outer_vector(cfg), inner_vector(cfg)
+    n = lambda v: _c_number(v, precision)  # noqa: E731
+    index = {name: sum(s for _, s, _ in INNER_LAYOUT[:k]) for k, (name, _, _) in enumerate(INNER_LAYOUT)}
+    outer_index = {name: sum(s for _, s, _ in OUTER_LAYOUT[:k]) for k, (name, _, _) in enumerate(OUTER_LAYOUT)}
+    common = {
+        "design": cfg.design.name, "law": cfg.controller, "LAW": cfg.controller.upper(), "precision": precision,
+        "PRECISION": precision.upper(), "real": "float" if precision == "float" else "double",
+        "rate": f"{cfg.rate:g}", "inner_rate": f"{cfg.inner_rate:g}", "rate_int": f"{int(cfg.rate)}",
+        "inner_rate_int": f"{int(cfg.inner_rate)}", "n_outer": len(outer), "n_inner": len(inner),
+        "inner_steps": cfg.inner_steps, "outer_layout": _layout_doc(OUTER_LAYOUT),
+        "inner_layout": _layout_doc(INNER_LAYOUT),
+        "integ_doc": "rho = int r dt (m s)" if cfg.controller == "backstepping" else "sigma = int e dt (m s)",
+        "outer_values": ", ".join(n(v) for v in outer), "inner_values": ", ".join(n(v) for v in inner),
+        "omega_h_index": index["omega_h"], "omega_h": n(cfg.design.vehicle.hover_rotor_speed),
+        "period": n(1.0 / cfg.rate), "version": __version__,
+        "tilt": f"{outer[outer_index['tilt']]:.4g}", "thrust_min": f"{outer[outer_index['thrust_min']]:.4g}",
+        "thrust_max": f"{outer[outer_index['thrust_max']]:.4g}", "att_limit": f"{inner[index['att_limit']]:g}",
+        "precision_note": ("Single precision: `float` storage and single-precision libm calls (`sinf`, `atan2f`, "
+                           "`sqrtf`) with float literals. quadsym's tests measure it against the double build "
+                           "on the figure-8 (see the export's test report in quadsym's README).")
+        if precision == "float" else "Double precision (IEEE binary64) throughout.",
+        **sizes,
+    }
+    files = {
+        "quadsym_config.h": t.CONFIG_H.substitute(common),
+        "quadsym_controller.h": t.CONTROLLER_H.substitute(common),
+        "quadsym_controller.c": t.CONTROLLER_C.substitute(common),
+        "quadsym_sil.c": t.SIL_C.substitute(common),
+        "sil_main.c": t.SIL_MAIN_C.substitute(common),
+        "Makefile": t.MAKEFILE.substitute(common),
+        "CMakeLists.txt": t.CMAKELISTS.substitute(common),
+        "README.md": t.README.substitute(common),
+    }
+    if precision == "float":
+        for name in ("quadsym_controller.c", "quadsym_sil.c", "sil_main.c"):
+            files[name] = files[name].replace("(quadsym_real)0.5", "(quadsym_real)0.5F")
+    t_ref = np.arange(int(round(4 * math.pi * cfg.rate))) / cfg.rate
+    rows = np.hstack(FigureEight().evaluate(t_ref))
+    files["reference_figure8.csv"] = "x,y,z,vx,vy,vz,ax,ay,az\n" + "\n".join(
+        ",".join(f"{v:.17g}" for v in row) for row in rows) + "\n"
+    return files
+
+
+def build_export(directory, cc="cc", extra_flags=(), target="all"):
+    """Run the export's own Makefile in ``directory`` (with ``extra_flags`` added to CFLAGS); raise on failure.
+
+    Parameters
+    ----------
+    directory : str or os.PathLike
+        A directory holding an export (its Makefile).
+    cc : str, optional
+        C compiler command, passed as ``CC``.
+    extra_flags : sequence of str, optional
+        Flags appended to ``-O2`` and the strict flags in ``CFLAGS``.
+    target : str, optional
+        Make target. Default ``"all"``.
+
+    Returns
+    -------
+    subprocess.CompletedProcess
+        The finished ``make`` run (output captured).
+
+    Raises
+    ------
+    ExportError
+        If ``make`` fails; the message holds its output.
+    """
+    flags = " ".join(("-O2",) + STRICT_FLAGS + tuple(extra_flags))
+    proc = subprocess.run(["make", "-s", "-C", str(directory), f"CC={cc}", f"CFLAGS={flags}", target],
+                          capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise ExportError(f"the export does not compile: {(proc.stderr or proc.stdout).strip()[:4000]}")
+    return proc
+
+
+def export_c(design, out, law="pid", precision="double", force=False, rate=100.0, check=True):
+    """Export the C controller of ``design`` into directory ``out``.
+
+    Parameters
+    ----------
+    design : Design
+        The design whose controller is exported.
+    out : str or os.PathLike
+        Target directory. It must not exist or be empty, unless ``force``.
+    law : {"pid", "backstepping"}
+        The outer-loop law.
+    precision : {"double", "float"}
+        The C real type.
+    force : bool
+        Replace an existing, non-empty directory.
+    rate : float
+        Outer controller rate (Hz), a divisor of the 500 Hz inner rate.
+    check : bool
+        Compile the export with the strict flags before writing it (recommended).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    ParameterError
+        If ``law`` or ``precision`` is not one of the choices.
+    ExportError
+        If ``out`` is a file, is not empty (without ``force``), cannot be
+        written, or the export does not compile (with ``check``).
+    """
+    from quadsym.sim.closed_loop import LoopConfig
+    from quadsym.common.errors import ParameterError
+
+    if law not in ("pid", "backstepping"):
+        raise ParameterError("--law", law, "'pid' or 'backstepping'")
+    if precision not in ("double", "float"):
+        raise ParameterError("--precision", precision, "'double' or 'float'")
+    if not str(out):
+        raise ExportError("--out: '' is not a directory name")
+    out = Path(out)
+    here = Path.cwd().resolve()
+    if out.resolve() == here or out.resolve() in here.parents:
+        # with force the directory is replaced: never the one we stand in, or one containing it
+        raise ExportError(f"--out: {str(out)!r} is the current directory or contains it; choose a new directory")
+    if out.exists() and not out.is_dir():
+        raise ExportError(f"--out: {str(out)!r} exists and is not a directory")
+    if out.is_dir() and any(out.iterdir()) and not force:
+        raise ExportError(f"--out: {str(out)!r} is not empty (use --force to replace it)")
+    cfg = LoopConfig(design, law, rate=rate)
+    generated, sizes = generate_sources(cfg, precision)
+    files = {**generated, **render_sources(cfg, precision, sizes)}
+    parent = out.resolve().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=".quadsym-export-", dir=parent))
+    except OSError as exc:
+        raise ExportError(f"--out: cannot write in {str(parent)!r}: {exc.strerror}") from None
+    try:
+        for name, text in files.items():
+            (staging / name).write_text(text)
+        if check:
+            build_export(staging)
+            build_export(staging, target="clean")
+        if out.exists():
+            shutil.rmtree(out)
+        os.replace(staging, out)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return sorted(out / name for name in files)

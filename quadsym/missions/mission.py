@@ -1,0 +1,336 @@
+"""Missions: a scenario flown from the ground as in the paper, driven by the flight-mode machine.
+
+IDLE on the ground, take-off, hover at (0, 0, 0.75), PATH_TRACK from
+t = 10 s, then hover and land, with the flight-mode machine
+(``quadsym.sim.fsm``) consulted between chunks of 0.1 s. The steps of
+:func:`simulate` are named functions: :func:`_set_up` (options checked,
+disturbances drawn), :func:`_fsm_tick` (the machine's commands and update),
+:func:`_chunk_setpoints`, :func:`_fly_chunk` (the compiled loop, or the
+exported C), :class:`_FlightLog` (logging) and :meth:`_FlightLog.result`.
+"""
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from quadsym.common.errors import ParameterError
+from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, LoopConfig
+from quadsym.sim.plant import STATE_SIZE, hover_state
+from quadsym.sim.run_loop import initial_loop_state, run_loop
+
+__all__ = ["TRACK_START", "SimulationResult", "simulate"]
+
+#: Time at which PATH_TRACK starts in a mission (s): "the flight time is exactly 10 s" (Sec. 8.1).
+TRACK_START = 10.0
+
+
+@dataclass
+class SimulationResult:
+    """Time series of a simulated flight and where its phases are.
+
+    Parameters
+    ----------
+    t : (n,) array
+        Sample times (s), at the outer rate, from 0.
+    state : (n, 16) array
+        Plant state at each sample (see ``quadsym.plant``).
+    reference : (n, 9) array
+        xi_d, xi_dot_d, xi_ddot_d at each sample.
+    command : (n, 5) array
+        Outer commands held from each sample to the next.
+    mode : list of str
+        Flight mode at each sample.
+    track_window : (float, float)
+        Start and end of PATH_TRACK (s).
+    config : LoopConfig
+        The loop flown.
+    wall_time_s : float
+        Time spent simulating (s).
+    transitions : list
+        The flight-mode machine's history.
+    integrator : (n, 3) array
+        The outer law's integrator (rho or sigma) at each sample.
+    """
+
+    t: np.ndarray
+    state: np.ndarray
+    reference: np.ndarray
+    command: np.ndarray
+    mode: list
+    track_window: tuple
+    config: object
+    wall_time_s: float
+    transitions: list = field(default_factory=list)
+    integrator: np.ndarray = None
+
+    @property
+    def position(self):
+        """Flown position at each sample, (n, 3) (m)."""
+        return self.state[:, 0:3]
+
+    @property
+    def desired_position(self):
+        """Reference position at each sample, (n, 3) (m)."""
+        return self.reference[:, 0:3]
+
+
+def _reference_rows(setpoints):
+    return np.array([[*sp.position, *sp.velocity, *sp.acceleration] for sp in setpoints], dtype=float)
+
+
+@dataclass
+class _Mission:
+    """What the set-up decides: the loop, the machine, the schedule and the disturbances."""
+
+    cfg: LoopConfig
+    fsm: object
+    controller: str
+    total: int
+    period: float
+    periods_per_chunk: int
+    track_start: float
+    land_at: float
+    end: float
+    duration: float
+    noise: np.ndarray
+    dropped: np.ndarray
+    force: np.ndarray
+    x0: np.ndarray
+    c_controller: object = None
+    track_started: bool = False
+
+
+def _check_options(noise_std, drop_rate, seed, backend):
+    from numbers import Integral, Real
+
+    for name, value, unit in (("noise_std", noise_std, "m"), ("drop_rate", drop_rate, "-")):
+        if isinstance(value, bool) or not isinstance(value, Real):
+            raise ParameterError(name, value, f"a number ({unit})")
+    if isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0:
+        raise ParameterError("seed", seed, "an integer >= 0")
+    if backend not in ("python", "c"):
+        raise ParameterError("backend", backend, "'python' or 'c'")
+    if not (0.0 <= drop_rate < 1.0) or not math.isfinite(drop_rate):
+        raise ParameterError("drop_rate", drop_rate, "a probability in [0, 1)")
+    if not (noise_std >= 0.0) or not math.isfinite(noise_std):
+        raise ParameterError("noise_std", noise_std, "a finite number >= 0 (m)")
+
+
+def _disturbances(cfg, total, rate, noise_std, drop_rate, seed):
+    """Measurement noise, lost packets and outages, and the external force, per outer period."""
+    rng = np.random.default_rng(seed)
+    noise = np.zeros((total, 6))
+    if noise_std > 0:
+        noise[:, 0:3] = rng.normal(scale=noise_std, size=(total, 3))
+        noise[:, 3:6] = rng.normal(scale=noise_std * rate / 10.0, size=(total, 3))
+    dropped = (rng.random(total) < drop_rate).astype(float)
+    period_starts = np.arange(total) / rate
+    dropped[cfg.faults.outage(period_starts)] = 2.0
+    force = cfg.faults.force(period_starts + 0.5 / rate)  # held over each period, sampled mid-period
+    return noise, dropped, force
+
+
+def _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, seed, loop_options, chunk,
+            track_start, backend):
+    """Check the options, schedule the mission and draw its disturbances."""
+    from quadsym.design.params import _positive
+    from quadsym.sim.fsm import Command, FlightModeMachine
+    from quadsym.sim.trajectories import scenario_trajectory
+
+    cfg = LoopConfig(design, controller, rate, **loop_options)
+    _check_options(noise_std, drop_rate, seed, backend)
+    if backend == "c" and (noise_std > 0 or drop_rate > 0 or cfg.faults.any):
+        raise ParameterError("backend", backend, "'python' when noise, packet loss or faults are simulated")
+    c_controller = None
+    if backend == "c":
+        from quadsym.export.c_backend import CController
+
+        c_controller = CController(cfg)
+    trajectory = scenario_trajectory(scenario)
+    path = trajectory.duration if math.isfinite(trajectory.duration) else 10.0
+    land_at = track_start + path + 3.0  # hover 3 s after the path, then land (Fig. 7)
+    if duration is None:
+        duration = land_at + 4.0
+    duration = _positive("duration", duration, "s")
+    if duration * rate > 1e7:  # ten million samples: beyond that only memory runs out
+        raise ParameterError("duration", duration, f"at most {1e7 / rate:g} s at {rate:g} Hz")
+    periods_per_chunk = max(1, int(round(_positive("chunk", chunk, "s") * rate)))
+    total = int(math.ceil(duration * rate))
+    noise, dropped, force = _disturbances(cfg, total, rate, noise_std, drop_rate, seed)
+    fsm = FlightModeMachine(trajectory=trajectory if scenario != "hover" else scenario_trajectory("hover"))
+    x0 = hover_state(design.vehicle, (0.0, 0.0, 0.0))
+    x0[12:16] = 0.0
+    fsm.command(Command.TAKEOFF, 0.0, x0[0:3])
+    return _Mission(cfg=cfg, fsm=fsm, controller=controller, total=total, period=1.0 / rate,
+                    periods_per_chunk=periods_per_chunk, track_start=track_start, land_at=land_at,
+                    end=track_start + path, duration=duration, noise=noise, dropped=dropped, force=force, x0=x0,
+                    c_controller=c_controller)
+
+
+def _belief(s, dropped):
+    """What the vehicle believes its position is, and whether the sample is fresh.
+
+    The fresh sample, or its last estimate (s[22:25]: the held packet, or during an
+    outage x, y dead-reckoned and z from the altimeter, as the outer law saw them).
+    """
+    fresh = dropped == 0.0
+    return (s[0:3] if fresh else s[22:25].copy()), bool(fresh)
+
+
+def _fsm_tick(mission, t, position, fresh):
+    """The mission's commands to the flight-mode machine at ``t``, then its update."""
+    from quadsym.sim.fsm import Command, FlightMode
+
+    fsm = mission.fsm
+    if not mission.track_started and t >= mission.track_start - 1e-9 and fsm.mode == FlightMode.HOVER:
+        fsm.command(Command.TRACK, t, position)
+        mission.track_started = True
+    if t >= mission.land_at - 1e-9 and fsm.mode in (FlightMode.HOVER, FlightMode.PATH_TRACK):
+        fsm.command(Command.SAFE_LAND, t, position)
+    fsm.update(t, position, fresh)
+
+
+def _chunk_setpoints(fsm, times):
+    """References (n, 9) and motor switches (n,) of the machine at ``times``."""
+    setpoints = [fsm.setpoint(tt) for tt in times]
+    motors = np.array([1.0 if sp.motors_on else 0.0 for sp in setpoints])
+    return _reference_rows(setpoints), motors
+
+
+def _start_integrator(mission, s, refs):
+    """Start the integrator where the PID equals the backstepping law (``quadsym.laws.pid``)."""
+    lam = np.array([ax.lam for ax in mission.cfg.design.axes.values()])
+    e0 = refs[0, 0:3] - s[0:3]
+    s[19:22] = -e0 / lam if mission.controller == "pid" else 0.0
+    s[28:31] = refs[0, 0:3]
+    if mission.c_controller is not None:
+        mission.c_controller.reset(s[:STATE_SIZE], refs[0, 0:3])
+
+
+def _fly_chunk(mission, s, refs, motors, k, compiled):
+    """Fly ``len(refs)`` periods from loop state ``s``: (states, commands, wall time in s)."""
+    n = len(refs)
+    start = time.perf_counter()
+    if mission.c_controller is None:
+        states, commands = run_loop(mission.cfg, s, refs, mission.noise[k:k + n], mission.dropped[k:k + n], motors,
+                                    compiled, mission.force[k:k + n])
+    else:
+        plant = mission.c_controller.run(s[:STATE_SIZE], refs, motors)
+        states = np.full((n, LOOP_STATE_SIZE), np.nan)
+        states[:, :STATE_SIZE] = plant
+        commands = np.full((n, COMMAND_SIZE), np.nan)
+    return states, commands, time.perf_counter() - start
+
+
+class _FlightLog:
+    """The rows of a flight as it is flown, and the :class:`SimulationResult` they make."""
+
+    def __init__(self, x0):
+        self.t, self.x, self.ref, self.cmd, self.mode, self.integrator = [0.0], [x0.copy()], [], [], [], []
+        self.wall = 0.0
+
+    def append(self, fsm, times, period, states, commands):
+        self.t.extend(times + period)
+        self.x.extend(states[:, :STATE_SIZE])
+        self.integrator.extend(states[:, 19:22])
+        # log the reference at the time of the state logged with it (the end of each period)
+        self.ref.extend(_reference_rows([fsm.setpoint(tt + period) for tt in times]))
+        self.cmd.extend(commands)
+        self.mode.extend([fsm.mode.name] * len(times))
+
+    def result(self, mission):
+        from quadsym.sim.fsm import FlightModeMachine
+
+        first = _reference_rows([FlightModeMachine().setpoint(0.0)])
+        first[0, 0:3] = mission.x0[0:3]
+        reference = np.vstack([first, np.asarray(self.ref)])
+        command = np.vstack([np.asarray(self.cmd), np.asarray(self.cmd[-1]).reshape(1, -1)])
+        return SimulationResult(
+            t=np.asarray(self.t), state=np.asarray(self.x), reference=reference, command=command,
+            mode=[self.mode[0]] + self.mode, track_window=(mission.track_start, min(mission.end, mission.duration)),
+            config=mission.cfg, wall_time_s=self.wall, transitions=list(mission.fsm.history),
+            integrator=np.asarray(self.integrator),
+        )
+
+
+def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
+             drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, compiled=True,
+             chunk=0.1, track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate",
+             backend="python", faults=None):
+    """Fly a scenario as in the paper, from the ground, driven by the flight-mode machine.
+
+    Parameters
+    ----------
+    design : Design
+        The vehicle and the per-axis design flown.
+    scenario : str
+        One of :data:`quadsym.trajectories.SCENARIOS`.
+    controller : {"pid", "backstepping"}
+    rate : float
+        Outer controller rate (Hz).
+    duration : float, optional
+        Simulated time (s). Default: the track start + the path + 7 s (the
+        vehicle hovers 3 s after the path, then lands).
+    noise_std : float
+        Standard deviation of the position measurement noise (m); the
+        velocity noise is that divided by the outer period times sqrt(2)
+        would be for a finite difference, here ``noise_std * rate / 10`` (m/s).
+    drop_rate : float
+        Probability that a position packet is lost (0 <= p < 1).
+    seed : int
+        Seed of the noise and packet-loss draws.
+    mixer : {"exact", "linear"}
+        Rotor mixer (see :class:`quadsym.closed_loop.LoopConfig`).
+    motor_lag : bool
+        Simulate the motors' first-order lag.
+    inner_rate : float
+        Plant and attitude-loop rate (Hz).
+    tilt_limit : float or None
+        Largest commanded roll and pitch (rad).
+    reference_jumps : {"compensate", "ignore"}
+        How the PID's integrator meets a reference jump.
+    compiled : bool
+        Run compiled C when a compiler is available.
+    chunk : float
+        Interval at which the flight-mode machine is consulted (s).
+    track_start : float
+        When the Track command is sent (s).
+    backend : {"python", "c"}
+        "python": the CasADi loop (compiled when possible). "c": the exported C
+        controller and vehicle model (``quadsym.c_backend``), as firmware would run
+        it; it has no noise, packet-loss or fault model and logs no integrator.
+    faults : Faults, optional
+        Mass error, weak rotor, gust, position outage (``quadsym.faults``).
+        During an outage the flight-mode machine gets no fresh position: it
+        hovers where it believes it is after its ``position_timeout``, then
+        lands (``quadsym.fsm``). Default none.
+
+    Returns
+    -------
+    SimulationResult
+        The flight, sampled at the outer rate.
+    """
+    loop_options = dict(inner_rate=inner_rate, mixer=mixer, motor_lag=motor_lag, tilt_limit=tilt_limit,
+                        reference_jumps=reference_jumps, faults=faults)
+    mission = _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, seed, loop_options, chunk,
+                      track_start, backend)
+    log = _FlightLog(mission.x0)
+    s = initial_loop_state(mission.cfg, mission.x0, np.zeros(3))
+    k = 0
+    while k < mission.total:
+        t = k * mission.period
+        position, fresh = _belief(s, mission.dropped[k])
+        _fsm_tick(mission, t, position, fresh)
+        times = t + mission.period * np.arange(min(mission.periods_per_chunk, mission.total - k))
+        refs, motors = _chunk_setpoints(mission.fsm, times)
+        if k == 0:
+            _start_integrator(mission, s, refs)
+            log.integrator.append(s[19:22].copy())
+        states, commands, wall = _fly_chunk(mission, s, refs, motors, k, compiled)
+        log.wall += wall
+        log.append(mission.fsm, times, mission.period, states, commands)
+        s = states[-1].copy()
+        k += len(times)
+    return log.result(mission)

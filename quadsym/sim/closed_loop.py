@@ -1,0 +1,428 @@
+"""The closed loop as CasADi Functions: inner attitude loop + mixer at the plant rate,
+outer position law at the controller rate with zero-order hold.
+
+One *outer period* is a single SX Function: read the (possibly noisy or
+dropped) position packet, run the outer law, hold its commands, then step
+the inner loop and the plant ``inner_steps`` times. A whole run is that
+Function iterated with ``mapaccum``; no Python loop touches the state.
+
+Loop state s (31): plant state (16), attitude integrators (3, rad s), outer
+integrator (3: rho = int r dt for backstepping, sigma = int e dt for the PID),
+last received measurement (6: position m, velocity m/s), previous reference
+position (3, m).
+
+Reference jumps and the PID. The PID equals the backstepping law only while
+int r = e - e(0) + lambda (sigma - sigma(0)) holds (``quadsym.laws.pid``). A jump
+of the reference (a new goal point) changes e but not int r, so after it the
+two laws differ by K_i times the jump, which is what makes a PID overshoot
+goal-point steps. With ``reference_jumps="compensate"`` (the default) the PID
+removes jump/lambda from sigma, the same re-initialisation as at start-up,
+and stays equal to the backstepping law to O(T^2); ``"ignore"`` is the PID
+as printed, integrating e and nothing else.
+Per-period inputs: reference (9: xi_d, xi_dot_d, xi_ddot_d), measurement
+noise (6), packet dropped (1: 0 arrived, 1 lost, 2 position link down),
+motors on (1), external force (3, N). Per-period output: the held
+commands (5: phi_d, theta_d, psi_d, mu_d, w_d_dot). The plant is the
+design's vehicle with the config's faults (``quadsym.sim.faults``); the laws
+only ever see the design.
+"""
+
+import math
+from functools import lru_cache
+
+from quadsym.laws.attitude import attitude_pid, desired_body_rates
+from quadsym.laws.mixer import exact_mixer, linear_mixer, torque_gains
+from quadsym.laws.rotors import net_speed_increment
+from quadsym.laws.backend import casadi_ops
+from quadsym.laws.backstepping import backstepping_function
+from quadsym.common.errors import ParameterError
+from quadsym.laws.attitude import attitude_gains
+from quadsym.laws.pid import pid_function
+from quadsym.sim.plant import STATE_SIZE, plant_step
+from quadsym.laws.tracker_params import DEFAULT_FZ_MIN_RATIO, tracker_parameters
+
+__all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
+           "inner_parameters", "outer_parameters", "outer_update", "inner_update", "outer_period_function",
+           "ATTITUDE_INTEGRAL_LIMIT"]
+
+LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6 + 3
+REFERENCE_SIZE = 9
+COMMAND_SIZE = 5
+
+#: Attitude integrators are clamped to this magnitude (rad s): anti-windup while on the ground
+#: or saturated.
+ATTITUDE_INTEGRAL_LIMIT = 0.5
+
+
+class LoopConfig:
+    """What the closed loop is made of (hashable, so Functions are built once per config).
+
+    Parameters
+    ----------
+    design : Design
+        Vehicle and per-axis design the laws are built from.
+    controller : {"pid", "backstepping"}
+        Outer law: the PID (26)-(38) with the z channel closed by the same PID,
+        or the exact backstepping law (11), (17)-(20).
+    rate : float
+        Outer controller rate (Hz); the paper's motion capture runs at 100.
+    inner_rate : float
+        Plant and inner-loop rate (Hz), >= 500 and a whole multiple of ``rate``.
+    mixer : {"exact", "linear"}
+        "exact" inverts (39)-(40) for the commanded thrust and torques;
+        "linear" is the paper's (43) (corrected) with (44)-(45).
+    motor_lag : bool
+        Simulate the vehicle's first-order motor lag.
+    reference_jumps : {"compensate", "ignore"}
+        PID only: how the integrator meets a reference jump (see above).
+    tilt_limit : float or None
+        Largest commanded roll and pitch (rad); default pi/6, the paper's
+        Assumption 3 for the PID (Sec. 6). While a command is clipped the
+        outer integrator of that axis holds (conditional integration, so it
+        does not wind up). None: no limit.
+    faults : Faults, optional
+        What the simulated vehicle has that the design does not know
+        (``quadsym.sim.faults``): the plant is built with them, the controller
+        never. Default none.
+    """
+
+    def __init__(self, design, controller="pid", rate=100.0, inner_rate=500.0, mixer="exact", motor_lag=True,
+                 tilt_limit=math.pi / 6, reference_jumps="compensate", faults=None):
+        from quadsym.sim.faults import NO_FAULTS, Faults
+        from quadsym.design.params import Design
+        from quadsym.common.checks import positive as _positive
+
+        if not isinstance(design, Design):
+            raise ParameterError("design", design, "a quadsym.Design (e.g. quadsym.preset('ardrone2'))")
+
+        if controller not in ("pid", "backstepping"):
+            raise ParameterError("controller", controller, "'pid' or 'backstepping'")
+        if mixer not in ("exact", "linear"):
+            raise ParameterError("mixer", mixer, "'exact' or 'linear'")
+        rate = _positive("rate", rate, "Hz")
+        inner_rate = _positive("inner_rate", inner_rate, "Hz")
+        if inner_rate < 500.0:
+            raise ParameterError("inner_rate", inner_rate, "at least 500 Hz")
+        steps = inner_rate / rate
+        if abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
+            raise ParameterError("rate", rate, f"a divisor of the inner rate {inner_rate:g} Hz")
+        if steps > 500:  # each outer period is unrolled into the SX graph
+            raise ParameterError("rate", rate, f"at least {inner_rate / 500:g} Hz (500 inner steps per period)")
+        v = design.vehicle
+        if v.max_rotor_speed <= v.hover_rotor_speed:
+            raise ParameterError("max_rotor_speed", v.max_rotor_speed,
+                                 f"above the hover speed {v.hover_rotor_speed:.6g} rad/s (the vehicle cannot hover)")
+        self.design = design
+        self.controller = controller
+        self.rate = rate
+        self.inner_rate = inner_rate
+        self.inner_steps = int(round(steps))
+        self.mixer = mixer
+        self.motor_lag = bool(motor_lag)
+        if tilt_limit is not None:
+            tilt_limit = _positive("tilt_limit", tilt_limit, "rad")
+            if tilt_limit >= math.pi / 2:
+                raise ParameterError("tilt_limit", tilt_limit, "below pi/2 rad")
+        self.tilt_limit = tilt_limit
+        if reference_jumps not in ("compensate", "ignore"):
+            raise ParameterError("reference_jumps", reference_jumps, "'compensate' or 'ignore'")
+        self.reference_jumps = reference_jumps
+        faults = NO_FAULTS if faults is None else faults
+        if not isinstance(faults, Faults):
+            raise ParameterError("faults", faults, "a quadsym.sim.faults.Faults or None")
+        self.faults = faults
+
+    @property
+    def plant_vehicle(self):
+        """The simulated vehicle: the design's, with the mass fault if any."""
+        return self.faults.plant_vehicle(self.design.vehicle)
+
+    def _key(self):
+        return (self.design, self.controller, self.rate, self.inner_rate, self.mixer, self.motor_lag, self.tilt_limit,
+                self.reference_jumps, self.faults)
+
+    def __hash__(self):
+        return hash(self._key())
+
+    def __eq__(self, other):
+        return isinstance(other, LoopConfig) and self._key() == other._key()
+
+    def __repr__(self):
+        return (f"LoopConfig({self.design.name}, {self.controller}, rate={self.rate:g} Hz, "
+                f"inner={self.inner_rate:g} Hz, mixer={self.mixer}, motor_lag={self.motor_lag}, "
+                f"tilt_limit={self.tilt_limit}, reference_jumps={self.reference_jumps}"
+                + (f", faults={self.faults}" if self.faults.any else "") + ")")
+
+
+def inner_parameters(cfg):
+    """Numeric parameters of :func:`inner_law` for ``cfg``'s design.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+
+    Returns
+    -------
+    dict
+        Attitude gains ``att_p``, ``att_i``, ``att_d`` (lists of 3), ``arm`` (m),
+        ``thrust_factor`` (N s^2), ``drag_factor`` (N m s^2), ``mass`` (kg),
+        ``omega_h`` (rad/s).
+    """
+    v = cfg.design.vehicle
+    gains = attitude_gains(cfg.design)
+    return {"att_p": gains["p"], "att_i": gains["i"], "att_d": gains["d"], "arm": v.arm_length,
+            "thrust_factor": v.thrust_factor, "drag_factor": v.drag_factor, "mass": v.mass,
+            "omega_h": v.hover_rotor_speed}
+
+
+def outer_parameters(cfg):
+    """Numeric parameters of :func:`outer_law` for ``cfg``'s design and limits.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+
+    Returns
+    -------
+    dict
+        The law's gains (``quadsym.laws.tracker_params``), ``lam`` (1/s, per axis),
+        ``tilt`` (rad; inf without a limit), ``thrust_min`` and ``thrust_max`` (N).
+    """
+    law = tracker_parameters(cfg.design, cfg.controller)
+    lam = [ax.lam for ax in cfg.design.axes.values()]
+    tilt = cfg.tilt_limit if cfg.tilt_limit is not None else math.inf
+    v = cfg.design.vehicle
+    return {**law, "lam": lam, "tilt": tilt, "thrust_min": DEFAULT_FZ_MIN_RATIO * v.mass * v.gravity,
+            "thrust_max": 4 * v.thrust_factor * v.max_rotor_speed**2}
+
+
+def inner_law(cfg, x, att_int, cmd, params=None):
+    """Inner attitude PID (41)-(42) and the mixer: rotor-speed commands and the integrators' derivative.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    x : casadi.SX (16)
+        Plant state.
+    att_int : casadi.SX (3)
+        Attitude integrators (rad s).
+    cmd : casadi.SX (5)
+        phi_d, theta_d, psi_d (rad), mu_d (N), w_d_dot (m/s^2).
+    params : dict, optional
+        :func:`inner_parameters`, as numbers (default, baked in) or CasADi symbols (run-time gains).
+
+    Returns
+    -------
+    (omega_cmd, att_rate)
+        Rotor-speed commands (rad/s, before saturation) and d/dt of the integrators (rad).
+    """
+    import casadi as ca
+
+    ops = casadi_ops()
+    q = inner_parameters(cfg) if params is None else params
+    phi_d, theta_d, psi_d, mu_d, w_d_dot = (cmd[k] for k in range(5))
+    eta = x[6:9]
+    w = x[9:12]
+    # the commands are held between outer updates, so their rates are zero: (42) gives w_d = 0
+    rates_d = desired_body_rates(ops, phi_d, theta_d, ca.SX.zeros(3))
+    increments, error = attitude_pid(ops, [phi_d, theta_d, psi_d], eta, rates_d, w, att_int,
+                                     _items(q["att_p"]), _items(q["att_i"]), _items(q["att_d"]))
+    omega_h = q["omega_h"]
+    if cfg.mixer == "exact":
+        gains = torque_gains(q["arm"], q["thrust_factor"], q["drag_factor"], omega_h)
+        tau = ca.vertcat(*[gains[j] * increments[j] for j in range(3)])
+        squares = exact_mixer(ops, mu_d, tau, q["arm"], q["thrust_factor"], q["drag_factor"])
+        omega_cmd = ca.sqrt(ca.fmax(squares, 0))
+    else:
+        d_net = net_speed_increment(q["mass"], q["thrust_factor"], omega_h, w_d_dot)  # (45)
+        omega_cmd = linear_mixer(ops, omega_h, d_net, increments[0], increments[1], increments[2])  # (43)
+    return omega_cmd, error
+
+
+def _items(vector):
+    """A per-axis parameter as a list of 3 (numbers stay numbers, a CasADi vector is split)."""
+    if hasattr(vector, "nnz"):
+        import casadi as ca
+
+        return ca.vertsplit(vector)
+    return list(vector)
+
+
+def outer_law(cfg, measured, ref, integ, params=None):
+    """The outer position law with the tilt limit: commands, the integrator's rate and the hold mask.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    measured : casadi.SX (6)
+        Position (m) and velocity (m/s) the law sees.
+    ref : casadi.SX (9)
+        xi_d, xi_dot_d, xi_ddot_d.
+    integ : casadi.SX (3)
+        rho (backstepping) or sigma (PID).
+    params : dict, optional
+        :func:`outer_parameters`, as numbers (default) or CasADi symbols.
+
+    Returns
+    -------
+    (cmd, integ_rate, hold)
+        The 5 commands, d/dt of the integrator, and 1/0 per axis: 0 while its tilt command is clipped.
+    """
+    import casadi as ca
+
+    q = outer_parameters(cfg) if params is None else params
+    xi_d, xi_dot_d, xi_ddot_d = ref[0:3], ref[3:6], ref[6:9]
+    if cfg.controller == "backstepping":
+        law = {k: q[k] for k in ("m", "g", "lam", "kr", "ki", "fz_min")}
+        out = backstepping_function()(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
+                                      xi_ddot_d=xi_ddot_d, rho=integ, psi_d=0, **law)
+        rate_of_integral = out["rho_dot"]
+    else:
+        law = {k: q[k] for k in ("m", "g", "p", "i", "d")}
+        out = pid_function("pid")(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
+                                  xi_ddot_d=xi_ddot_d, sigma=integ, psi=0, **law)
+        rate_of_integral = out["sigma_dot"]
+    phi_d, theta_d = out["phi_d"], out["theta_d"]
+    hold = ca.SX.ones(3)
+    if cfg.tilt_limit is not None:
+        limit = q["tilt"]
+        # psi_d = 0: theta_d drives x, phi_d drives y; hold an axis' integrator while its command is clipped
+        hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
+        phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
+        theta_d = ca.fmin(ca.fmax(theta_d, -limit), limit)
+    # thrust limits: at least a tenth of hover thrust (f_z <= 0 never reaches the mixer), at most
+    # what the rotors give; the altitude integrator holds while the thrust is clipped
+    mu_d = out["mu_d"]
+    clipped = ca.fmin(ca.fmax(mu_d, q["thrust_min"]), q["thrust_max"])
+    hold = ca.vertcat(hold[0], hold[1], hold[2] * (clipped == mu_d))
+    w_d_dot = out["w_d_dot"] + (clipped - mu_d) / q["m"]
+    cmd = ca.vertcat(phi_d, theta_d, 0, clipped, w_d_dot)
+    return cmd, rate_of_integral, hold
+
+
+def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1):
+    """One outer-law update: held commands and the integrator after one period.
+
+    Conditional integration (not while ``active`` is 0, nor on an axis whose
+    command is clipped) and, for the PID with ``reference_jumps="compensate"``,
+    the re-initialisation by -jump/lambda.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    measured : casadi.SX (6)
+        Position (m) and velocity (m/s) the law sees.
+    ref : casadi.SX (9)
+        xi_d (m), xi_dot_d (m/s), xi_ddot_d (m/s^2).
+    integ : casadi.SX (3)
+        The outer integrator: rho (m, backstepping) or sigma (m s, PID).
+    previous_ref : casadi.SX (3)
+        The previous period's reference position (m), to detect jumps.
+    params : dict, optional
+        :func:`outer_parameters` as numbers (default) or CasADi symbols, plus ``period`` (s).
+    active : casadi.SX or int
+        1 while flying; 0 holds the integrator.
+
+    Returns
+    -------
+    (cmd, integ_next, hold)
+        The 5 held commands, the integrator after one period, and the per-axis hold mask.
+    """
+    import casadi as ca
+
+    q = outer_parameters(cfg) if params is None else params
+    period = 1.0 / cfg.rate if params is None else q["period"]
+    cmd, rate_of_integral, hold = outer_law(cfg, measured, ref, integ, q)
+    integ_next = integ + active * period * hold * rate_of_integral
+    if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
+        lam = q["lam"] if hasattr(q["lam"], "nnz") else ca.DM(q["lam"])
+        jump = ref[0:3] - previous_ref - period * ref[3:6]  # zero to O(T^2) on a smooth path
+        integ_next = integ_next - jump / lam
+    return cmd, integ_next, hold
+
+
+def inner_update(cfg, x, att, cmd, params=None, active=1):
+    """One inner-loop step: rotor-speed commands (unsaturated) and the attitude integrators after it.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    x : casadi.SX (16)
+        Plant state.
+    att : casadi.SX (3)
+        Attitude integrators (rad s).
+    cmd : casadi.SX (5)
+        Held outer commands: phi_d, theta_d, psi_d (rad), mu_d (N), w_d_dot (m/s^2).
+    params : dict, optional
+        :func:`inner_parameters` as numbers (default) or CasADi symbols, plus ``dt`` (s).
+    active : casadi.SX or int
+        1 while flying; 0 holds the integrators (disarmed, on the ground).
+
+    Returns
+    -------
+    (omega_cmd, att_next)
+        Rotor-speed commands (rad/s, unsaturated) and the clamped integrators after ``dt`` (rad s).
+    """
+    import casadi as ca
+
+    dt = 1.0 / cfg.inner_rate if params is None else params["dt"]
+    limit = ATTITUDE_INTEGRAL_LIMIT if params is None else params["att_limit"]
+    omega_cmd, att_rate = inner_law(cfg, x, att, cmd, params)
+    # conditional integration: only while flying; clamped (anti-windup)
+    att_next = ca.fmin(ca.fmax(att + active * dt * att_rate, -limit), limit)
+    return omega_cmd, att_next
+
+
+@lru_cache(maxsize=None)
+def outer_period_function(cfg):
+    """CasADi Function ``(s, ref, noise, dropped, motors_on, force) -> (s_next, command)`` for one outer period.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+
+    Returns
+    -------
+    casadi.Function
+        Inputs: loop state (31), reference (9), measurement noise (6: m, m/s),
+        ``dropped`` (0: the packet arrived; 1: it was lost, the last position
+        and velocity are reused; 2: the position link is down, altitude and
+        velocity come from the vehicle's own sensors and x, y are dead-reckoned
+        from the last estimate, see ``quadsym.sim.faults``; only with an outage among
+        the faults), motors on (0/1) and an external force on the body held over
+        the period (3, N, Earth frame; used only with a gust among the faults).
+    """
+    import casadi as ca
+
+    s = ca.SX.sym("s", LOOP_STATE_SIZE)
+    ref = ca.SX.sym("ref", REFERENCE_SIZE)
+    noise = ca.SX.sym("noise", 6)
+    dropped = ca.SX.sym("dropped")
+    motors_on = ca.SX.sym("motors_on")
+    force = ca.SX.sym("force", 3)
+    x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
+    fresh = x[0:6] + noise
+    measured = ca.if_else(dropped > 0.5, last, fresh)
+    if cfg.faults.position_outage is not None:
+        # link down: dead-reckon x, y from the last estimate with the onboard velocity (trapezoidal rule)
+        period = 1.0 / cfg.rate
+        onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
+        measured = ca.if_else(dropped > 1.5, onboard, measured)
+    cmd, integ_next, _ = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
+    # the force input is always there; the plant only uses it when the faults have a gust (else it is 0)
+    pushed = cfg.faults.gust is not None
+    step = plant_step(cfg.plant_vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag, cfg.faults.rotor_efficiency,
+                      external_force=pushed)
+    for _ in range(cfg.inner_steps):
+        omega_cmd, att = inner_update(cfg, x, att, cmd, active=motors_on)
+        x = step(x, motors_on * omega_cmd, force) if pushed else step(x, motors_on * omega_cmd)
+    s_next = ca.vertcat(x, att, integ_next, measured, ref[0:3])
+    return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on, force], [s_next, cmd],
+                       ["s", "ref", "noise", "dropped", "motors_on", "force"], ["s_next", "command"], {"cse": True})

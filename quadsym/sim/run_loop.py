@@ -1,0 +1,116 @@
+"""Run the closed loop for K outer periods: CasADi ``mapaccum``, compiled whole to C when possible.
+
+:func:`run_loop` iterates the outer-period Function (``quadsym.sim.closed_loop``)
+``K`` times, with the numeric buffers passed without copies
+(``quadsym.sim.buffers``). Missions driven by the flight-mode machine are in
+``quadsym.missions.mission``.
+"""
+
+import numpy as np
+
+from quadsym.common.errors import ParameterError
+from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, REFERENCE_SIZE, outer_period_function
+from quadsym.sim.plant import STATE_SIZE
+
+__all__ = ["run_loop", "initial_loop_state"]
+
+_RUNNERS = {}
+
+
+def _runner(cfg, periods, compiled):
+    """The K-period run Function of ``cfg`` (built once per (cfg, K, compiled))."""
+    key = (cfg, periods, compiled)
+    if key not in _RUNNERS:
+        # the whole K-period loop is generated and compiled (a C loop calling the period function):
+        # about 25 % faster than CasADi's mapaccum calling a compiled period function K times
+        run = outer_period_function(cfg).mapaccum("quadsym_run", periods, 1)
+        if compiled:
+            from quadsym.sim.compile import CompileError, compile_function, compiler_available
+
+            if compiler_available():
+                try:
+                    run = compile_function(run)
+                except CompileError:
+                    pass  # fall back to CasADi's virtual machine: slower, same numbers
+        if len(_RUNNERS) > 64:
+            _RUNNERS.clear()
+        _RUNNERS[key] = run
+    return _RUNNERS[key]
+
+
+def initial_loop_state(cfg, plant_state, integrator):
+    """Loop state s from a plant state (16) and the outer integrator (3).
+
+    The last measurement is the truth and the previous reference is the
+    vehicle's position (the first reference sample is then not a jump only
+    if it starts there: set ``s[28:31]`` to the first reference otherwise).
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    plant_state : (16,) array
+        Position (m), velocity (m/s), Euler angles (rad), body rates (rad/s), rotor speeds (rad/s).
+    integrator : (3,) array
+        The outer integrator: rho (m) or sigma (m s).
+
+    Returns
+    -------
+    numpy.ndarray
+        The loop state (31).
+    """
+    s = np.zeros(LOOP_STATE_SIZE)
+    s[:STATE_SIZE] = plant_state
+    s[19:22] = integrator
+    s[22:28] = plant_state[:6]
+    s[28:31] = plant_state[:3]
+    return s
+
+
+def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, compiled=True, force=None):
+    """Iterate the closed loop for ``K = len(references)`` outer periods.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    s0 : (31,) array
+        Loop state at the start (see :func:`initial_loop_state`).
+    references : (K, 9) array
+        xi_d, xi_dot_d, xi_ddot_d at the start of each period (m, m/s, m/s^2).
+    noise : (K, 6) array, optional
+        Measurement noise added to position and velocity (m, m/s). Default 0.
+    dropped : (K,) array of 0/1/2, optional
+        1 where the period's position packet is lost (the last one is reused),
+        2 where the position link is down (altitude and velocity from the
+        vehicle's own sensors, x and y dead-reckoned). Default 0.
+    motors_on : (K,) array of 0/1, optional
+        Default 1.
+    compiled : bool
+        Compile to C (cached) when a compiler is available.
+    force : (K, 3) array, optional
+        External force on the body during each period (N, Earth frame). Default 0.
+
+    Returns
+    -------
+    states : (K, 31) array
+        Loop state at the end of each period.
+    commands : (K, 5) array
+        Commands held during each period (phi_d, theta_d, psi_d, mu_d, w_d_dot).
+    """
+    references = np.ascontiguousarray(references, dtype=float)
+    k = len(references)
+    if references.shape != (k, REFERENCE_SIZE) or k < 1:
+        raise ParameterError("references", references.shape, f"a (K, {REFERENCE_SIZE}) array with K >= 1")
+    noise = np.zeros((k, 6)) if noise is None else np.ascontiguousarray(noise, dtype=float)
+    dropped = np.zeros(k) if dropped is None else np.ascontiguousarray(dropped, dtype=float)
+    motors_on = np.ones(k) if motors_on is None else np.ascontiguousarray(motors_on, dtype=float)
+    force = np.zeros((k, 3)) if force is None else np.ascontiguousarray(force, dtype=float)
+    from quadsym.sim.buffers import evaluate
+
+    run = _runner(cfg, k, compiled)
+    states, commands = evaluate(run, [s0, references, noise, dropped, motors_on, force],
+                                [(k, LOOP_STATE_SIZE), (k, COMMAND_SIZE)])
+    return states, commands
+
+
