@@ -16,7 +16,7 @@ class ParameterError(QuadsymError):
     """A parameter has a value outside what is allowed.
 
     The message reads ``"{parameter} must be {allowed}, got {value!r}"``, the repr
-    cut to 80 characters.
+    cut to 80 characters. The three parameters are kept as attributes of the same names.
 
     Parameters
     ----------
@@ -26,15 +26,6 @@ class ParameterError(QuadsymError):
         The rejected value.
     allowed : str
         Description of what is allowed, with the unit where there is one.
-
-    Attributes
-    ----------
-    parameter : str
-        Name of the offending parameter, as the user spelled it.
-    value : object
-        The rejected value.
-    allowed : str
-        Description of what is allowed.
     """
 
     def __init__(self, parameter, value, allowed):

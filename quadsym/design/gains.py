@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from quadsym.common.errors import ParameterError
 from quadsym.design.params import AXES, Design
 from quadsym.common.checks import positive as _positive
+from quadsym.common.docs import shared_doc
 
 __all__ = [
     "sliding_gain",
@@ -31,18 +32,30 @@ __all__ = [
     "design_gains",
 ]
 
+#: Parameters of the gain closed forms, documented alike (``quadsym.common.docs``).
+GAIN_DOCS = {
+    "mass": """mass : float or sympy.Expr
+    Mass m (kg).""",
+    "gravity": """gravity : float or sympy.Expr
+    Gravitational acceleration g (m/s^2).""",
+    "ki": """ki : float or sympy.Expr
+    K_i (kg/s^2).""",
+    "kr": """kr : float or sympy.Expr
+    K_r (kg/s).""",
+    "lam": """lam : float or sympy.Expr
+    lambda (1/s).""",
+    "wn": """natural_frequency : float or sympy.Expr
+    wn (rad/s).""",
+    "zeta": """damping_ratio : float or sympy.Expr
+    zeta (dimensionless).""",
+}
 
+
+@shared_doc(**GAIN_DOCS)
 def sliding_gain(mass, natural_frequency, damping_ratio):
     """K_r = 2 m zeta wn, eq. (15) (kg/s).
 
-    Parameters
-    ----------
-    mass : float or sympy.Expr
-        Mass m (kg).
-    natural_frequency : float or sympy.Expr
-        wn (rad/s).
-    damping_ratio : float or sympy.Expr
-        zeta (dimensionless).
+    {{Parameters: mass, wn, zeta}}
 
     Returns
     -------
@@ -52,15 +65,11 @@ def sliding_gain(mass, natural_frequency, damping_ratio):
     return 2 * mass * damping_ratio * natural_frequency
 
 
+@shared_doc(**GAIN_DOCS)
 def integral_gain(mass, natural_frequency):
     """K_i = m wn^2, eq. (15) (kg/s^2).
 
-    Parameters
-    ----------
-    mass : float or sympy.Expr
-        Mass m (kg).
-    natural_frequency : float or sympy.Expr
-        wn (rad/s).
+    {{Parameters: mass, wn}}
 
     Returns
     -------
@@ -70,21 +79,11 @@ def integral_gain(mass, natural_frequency):
     return mass * natural_frequency**2
 
 
+@shared_doc(**GAIN_DOCS)
 def proportional_gain(mass, gravity, kr, ki, lam):
     """P = (K_r lambda + K_i) / (m g), eq. (29).
 
-    Parameters
-    ----------
-    mass : float or sympy.Expr
-        Mass m (kg).
-    gravity : float or sympy.Expr
-        Gravitational acceleration g (m/s^2).
-    kr : float or sympy.Expr
-        K_r (kg/s).
-    ki : float or sympy.Expr
-        K_i (kg/s^2).
-    lam : float or sympy.Expr
-        lambda (1/s).
+    {{Parameters: mass, gravity, kr, ki, lam}}
 
     Returns
     -------
@@ -94,19 +93,13 @@ def proportional_gain(mass, gravity, kr, ki, lam):
     return (kr * lam + ki) / (mass * gravity)
 
 
+@shared_doc(**GAIN_DOCS)
 def integral_pid_gain(mass, gravity, ki, lam):
     """I = K_i lambda / (m g), eq. (29).
 
-    Parameters
-    ----------
-    mass : float or sympy.Expr
-        Mass m (kg).
-    gravity : float or sympy.Expr
-        Gravitational acceleration g (m/s^2).
-    ki : float or sympy.Expr
-        K_i (kg/s^2).
-    lam : float or sympy.Expr
-        lambda (1/s).
+    Named so to tell the PID's I from the backstepping K_i (:func:`integral_gain`).
+
+    {{Parameters: mass, gravity, ki, lam}}
 
     Returns
     -------
@@ -116,38 +109,28 @@ def integral_pid_gain(mass, gravity, ki, lam):
     return ki * lam / (mass * gravity)
 
 
+@shared_doc(**GAIN_DOCS)
 def derivative_gain(mass, gravity, kr, lam):
     """D = (m lambda + K_r) / (m g), eq. (29).
 
-    Parameters
-    ----------
-    mass : float or sympy.Expr
-        Mass m (kg).
-    gravity : float or sympy.Expr
-        Gravitational acceleration g (m/s^2).
-    kr : float or sympy.Expr
-        K_r (kg/s).
-    lam : float or sympy.Expr
-        lambda (1/s).
+    {{Parameters: mass, gravity, kr, lam}}
 
     Returns
     -------
     float or sympy.Expr
-        D (rad s/m on x and y).
+        The derivative gain D, in rad s/m on x and y.
     """
     return (mass * lam + kr) / (mass * gravity)
 
 
+@shared_doc(**GAIN_DOCS)
 def error_polynomial(gravity, p, i, d):
     """Coefficients of s^3 + g D s^2 + g P s + g I, highest power first.
 
     This is the characteristic polynomial of the outer loop's position error
     with a perfect attitude loop (``derivations.pid.outer_loop_polynomial``).
 
-    Parameters
-    ----------
-    gravity : float or sympy.Expr
-        Gravitational acceleration g (m/s^2).
+    {{Parameters: gravity}}
     p, i, d : float or sympy.Expr
         PID gains of eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
 
@@ -159,15 +142,11 @@ def error_polynomial(gravity, p, i, d):
     return [1.0, gravity * d, gravity * p, gravity * i]
 
 
+@shared_doc(**GAIN_DOCS)
 def designed_pair(natural_frequency, damping_ratio):
     """Return the roots of s^2 + 2 zeta wn s + wn^2, the designed sliding dynamics (14)-(15) (1/s).
 
-    Parameters
-    ----------
-    natural_frequency : float
-        wn (rad/s).
-    damping_ratio : float
-        zeta (dimensionless).
+    {{Parameters: wn, zeta}}
 
     Returns
     -------
@@ -184,17 +163,11 @@ def designed_pair(natural_frequency, damping_ratio):
     return [complex(-fast, 0.0), complex(-wn / (fast / wn), 0.0)]
 
 
+@shared_doc(**GAIN_DOCS)
 def designed_roots(natural_frequency, damping_ratio, lam):
     """Where the design puts the outer loop's roots: -lambda and :func:`designed_pair`.
 
-    Parameters
-    ----------
-    natural_frequency : float
-        wn (rad/s).
-    damping_ratio : float
-        zeta (dimensionless).
-    lam : float
-        lambda (1/s).
+    {{Parameters: wn, zeta, lam}}
 
     Returns
     -------

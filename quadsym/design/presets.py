@@ -9,7 +9,7 @@ own identification.
 import math
 
 from quadsym.common.errors import UnknownPresetError
-from quadsym.design.params import AxisDesign, Design, Vehicle
+from quadsym.design.params import AXES, AxisDesign, Design, Vehicle
 
 __all__ = ["PRESETS", "preset", "preset_names"]
 
@@ -85,9 +85,7 @@ _CRAZYFLIE = Vehicle(
 # (tens of rad/s), and zeta = 0.7 is the usual compromise between overshoot and speed.
 _CRAZYFLIE_DESIGN = Design(
     _CRAZYFLIE,
-    x=AxisDesign(2.0, 0.7, axis="x"),
-    y=AxisDesign(2.0, 0.7, axis="y"),
-    z=AxisDesign(2.0, 0.7, axis="z"),
+    **{axis: AxisDesign(2.0, 0.7, axis=axis) for axis in AXES},
     name="crazyflie",
     # ASSUMPTION: the Crazyflie's attitude loop is fast (tens of rad/s); 20 rad/s keeps ten
     # times the outer loop's bandwidth and stays inside the 500 Hz inner rate.

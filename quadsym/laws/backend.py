@@ -7,7 +7,33 @@ costs neither.
 
 from types import SimpleNamespace
 
-__all__ = ["casadi_ops", "sympy_ops"]
+__all__ = ["casadi_ops", "sympy_ops", "LAW_DOCS"]
+
+#: Parameters that the backend-neutral equations document alike (``quadsym.common.docs``).
+LAW_DOCS = {
+    "ops": """ops : SimpleNamespace
+    Backend operations, :func:`quadsym.laws.backend.casadi_ops` or
+    :func:`quadsym.laws.backend.sympy_ops`.""",
+    "eta": """eta : sequence of 3 scalars
+    Euler angles (phi, theta, psi) (rad).""",
+    "thrust": """thrust : scalar
+    Total thrust mu (N).""",
+    "mass": """mass : scalar
+    Mass m (kg).""",
+    "gravity": """gravity : scalar
+    Gravitational acceleration g (m/s^2).""",
+    "angles": """phi, theta : scalar
+    Roll and pitch angles (rad).""",
+    "e": """e : sequence of 3 scalars
+    Position error xi_d - xi (m).""",
+    "e_dot": """e_dot : sequence of 3 scalars
+    Velocity error (m/s).""",
+}
+
+
+def _ops(name, module, **special):
+    """The operations both backends spell alike (``module.sin`` ...), and ``special``."""
+    return SimpleNamespace(name=name, sin=module.sin, cos=module.cos, atan2=module.atan2, sqrt=module.sqrt, **special)
 
 
 def casadi_ops():
@@ -22,12 +48,9 @@ def casadi_ops():
     """
     import casadi as ca
 
-    return SimpleNamespace(
-        name="casadi",
-        sin=ca.sin,
-        cos=ca.cos,
-        atan2=ca.atan2,
-        sqrt=ca.sqrt,
+    return _ops(
+        "casadi",
+        ca,
         fmax=ca.fmax,
         fmin=ca.fmin,
         if_else=lambda c, a, b: ca.if_else(c, a, b),
@@ -48,12 +71,9 @@ def sympy_ops():
     """
     import sympy as sp
 
-    return SimpleNamespace(
-        name="sympy",
-        sin=sp.sin,
-        cos=sp.cos,
-        atan2=sp.atan2,
-        sqrt=sp.sqrt,
+    return _ops(
+        "sympy",
+        sp,
         fmax=sp.Max,
         fmin=sp.Min,
         if_else=lambda c, a, b: sp.Piecewise((a, c), (b, True)),

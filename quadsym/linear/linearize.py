@@ -12,19 +12,17 @@ import numpy as np
 
 from quadsym.sim.closed_loop import LOOP_STATE_SIZE, REFERENCE_SIZE, outer_period_function
 from quadsym.sim.plant import hover_state
+from quadsym.common.docs import shared_doc
+from quadsym.sim.closed_loop import LOOP_DOCS
 
 __all__ = ["hover_equilibrium", "linearized_loop", "reference_phasor", "steady_error_amplitude", "linear_prediction"]
 
 
+@shared_doc(**LOOP_DOCS)
 def hover_equilibrium(cfg, point=(0.0, 0.0, 0.75)):
     """Loop state and reference at which the loop hovers at ``point`` (m): a fixed point of F.
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The closed loop (design, law, rates, mixer, limits).
-    point : sequence of 3 floats, optional
-        Hover position (m). Default (0, 0, 0.75).
+    {{Parameters: cfg2, point}}
 
     Returns
     -------
@@ -45,15 +43,11 @@ def hover_equilibrium(cfg, point=(0.0, 0.0, 0.75)):
     return s, ref
 
 
+@shared_doc(**LOOP_DOCS)
 def linearized_loop(cfg, point=(0.0, 0.0, 0.75)):
     """A = dF/ds and B = dF/dref at hover (motors on, no noise, no drop).
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The closed loop (design, law, rates, mixer, limits).
-    point : sequence of 3 floats, optional
-        Hover position (m). Default (0, 0, 0.75).
+    {{Parameters: cfg2, point}}
 
     Returns
     -------

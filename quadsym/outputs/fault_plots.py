@@ -1,8 +1,12 @@
 """Figures of the fault cases (``quadsym.experiments.fault_cases``): what the fault did, next to the nominal flight."""
 
+from quadsym.common.docs import shared_doc
+from quadsym.outputs.plots import FIGURE_DOCS
+
 __all__ = ["fault_plot"]
 
 
+@shared_doc(**FIGURE_DOCS)
 def fault_plot(run, path):
     """One fault case: the path seen from above, and the tracking error (or altitude) against time.
 
@@ -10,13 +14,9 @@ def fault_plot(run, path):
     ----------
     run : FaultRun
         From :func:`quadsym.experiments.fault_cases.run_fault_case`.
-    path : str or os.PathLike
-        PNG file to write.
+    {{path}}
 
-    Returns
-    -------
-    pathlib.Path
-        The file written.
+    {{Returns: written}}
     """
     from pathlib import Path
 

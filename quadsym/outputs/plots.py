@@ -1,8 +1,19 @@
 """Figures. Computing lives elsewhere; these functions only draw (matplotlib, imported here)."""
 
-__all__ = ["pole_map_plot", "outer_loop_response_plot", "flight_plots"]
+from quadsym.common.docs import shared_doc
+
+__all__ = ["pole_map_plot", "outer_loop_response_plot", "flight_plots", "FIGURE_DOCS"]
+
+#: The output file of every figure function, documented alike (``quadsym.common.docs``).
+FIGURE_DOCS = {
+    "path": """path : str or os.PathLike
+    PNG file to write.""",
+    "written": """pathlib.Path
+    The file written.""",
+}
 
 
+@shared_doc(**FIGURE_DOCS)
 def pole_map_plot(gains, path):
     """Draw the outer-loop poles of every axis on the s-plane, the designed ones marked, and save.
 
@@ -10,13 +21,9 @@ def pole_map_plot(gains, path):
     ----------
     gains : DesignGains
         Gains whose computed roots are drawn, with the design's roots.
-    path : str or os.PathLike
-        PNG file to write.
+    {{path}}
 
-    Returns
-    -------
-    pathlib.Path
-        The file written.
+    {{Returns: written}}
     """
     from pathlib import Path
 
@@ -46,6 +53,7 @@ def pole_map_plot(gains, path):
     return path
 
 
+@shared_doc(**FIGURE_DOCS)
 def outer_loop_response_plot(gains, responses, path):
     """Plot :func:`quadsym.linear.response.outer_loop_responses` and save as PNG.
 
@@ -55,13 +63,9 @@ def outer_loop_response_plot(gains, responses, path):
         The gains the responses belong to (for the title).
     responses : dict
         As returned by ``outer_loop_responses``.
-    path : str or os.PathLike
-        PNG file to write.
+    {{path}}
 
-    Returns
-    -------
-    pathlib.Path
-        The file written.
+    {{Returns: written}}
     """
     from pathlib import Path
 
@@ -87,6 +91,7 @@ def outer_loop_response_plot(gains, responses, path):
     return path
 
 
+@shared_doc(**FIGURE_DOCS)
 def flight_plots(result, title, path_3d, path_xyz):
     """Figures like the paper's Figs. 8-13: the flown path over the desired one in 3-D, and x, y, z against time.
 

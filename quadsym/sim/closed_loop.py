@@ -40,10 +40,23 @@ from quadsym.laws.attitude import attitude_gains
 from quadsym.laws.pid import pid_function
 from quadsym.sim.plant import STATE_SIZE, plant_step
 from quadsym.laws.tracker_params import DEFAULT_FZ_MIN_RATIO, tracker_parameters
+from quadsym.common.docs import shared_doc
 
 __all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
            "inner_parameters", "outer_parameters", "outer_update", "inner_update", "outer_period_function",
            "ATTITUDE_INTEGRAL_LIMIT"]
+
+#: Parameters of the loop's functions, documented alike (``quadsym.common.docs``).
+LOOP_DOCS = {
+    "cfg": """cfg : LoopConfig
+    The loop: design, law, rates, limits.""",
+    "cfg2": """cfg : LoopConfig
+    The closed loop (design, law, rates, mixer, limits).""",
+    "x": """x : casadi.SX (16)
+    Plant state (``quadsym.sim.plant``).""",
+    "point": """point : sequence of 3 floats, optional
+    Hover position (m). Default (0, 0, 0.75).""",
+}
 
 LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6 + 3
 REFERENCE_SIZE = 9
@@ -154,13 +167,11 @@ class LoopConfig:
                 + (f", faults={self.faults}" if self.faults.any else "") + ")")
 
 
+@shared_doc(**LOOP_DOCS)
 def inner_parameters(cfg):
     """Numeric parameters of :func:`inner_law` for ``cfg``'s design.
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The loop: design, law, rates, limits.
+    {{Parameters: cfg}}
 
     Returns
     -------
@@ -176,13 +187,11 @@ def inner_parameters(cfg):
             "omega_h": v.hover_rotor_speed}
 
 
+@shared_doc(**LOOP_DOCS)
 def outer_parameters(cfg):
     """Numeric parameters of :func:`outer_law` for ``cfg``'s design and limits.
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The loop: design, law, rates, limits.
+    {{Parameters: cfg}}
 
     Returns
     -------
@@ -198,15 +207,11 @@ def outer_parameters(cfg):
             "thrust_max": 4 * v.thrust_factor * v.max_rotor_speed**2}
 
 
+@shared_doc(**LOOP_DOCS)
 def inner_law(cfg, x, att_int, cmd, params=None):
     """Inner attitude PID (41)-(42) and the mixer: rotor-speed commands and the integrators' derivative.
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The loop: design, law, rates, limits.
-    x : casadi.SX (16)
-        Plant state.
+    {{Parameters: cfg, x}}
     att_int : casadi.SX (3)
         Attitude integrators (rad s).
     cmd : casadi.SX (5)
@@ -251,13 +256,11 @@ def _items(vector):
     return list(vector)
 
 
+@shared_doc(**LOOP_DOCS)
 def outer_law(cfg, measured, ref, integ, params=None):
     """The outer position law with the tilt limit: commands, the integrator's rate and the hold mask.
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The loop: design, law, rates, limits.
+    {{Parameters: cfg}}
     measured : casadi.SX (6)
         Position (m) and velocity (m/s) the law sees.
     ref : casadi.SX (9)
@@ -304,6 +307,7 @@ def outer_law(cfg, measured, ref, integ, params=None):
     return cmd, rate_of_integral, hold
 
 
+@shared_doc(**LOOP_DOCS)
 def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1):
     """One outer-law update: held commands and the integrator after one period.
 
@@ -311,10 +315,7 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
     command is clipped) and, for the PID with ``reference_jumps="compensate"``,
     the re-initialisation by -jump/lambda.
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The loop: design, law, rates, limits.
+    {{Parameters: cfg}}
     measured : casadi.SX (6)
         Position (m) and velocity (m/s) the law sees.
     ref : casadi.SX (9)
@@ -346,15 +347,11 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
     return cmd, integ_next, hold
 
 
+@shared_doc(**LOOP_DOCS)
 def inner_update(cfg, x, att, cmd, params=None, active=1):
     """One inner-loop step: rotor-speed commands (unsaturated) and the attitude integrators after it.
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The loop: design, law, rates, limits.
-    x : casadi.SX (16)
-        Plant state.
+    {{Parameters: cfg, x}}
     att : casadi.SX (3)
         Attitude integrators (rad s).
     cmd : casadi.SX (5)
@@ -380,13 +377,11 @@ def inner_update(cfg, x, att, cmd, params=None, active=1):
 
 
 @lru_cache(maxsize=None)
+@shared_doc(**LOOP_DOCS)
 def outer_period_function(cfg):
     """CasADi Function ``(s, ref, noise, dropped, motors_on, force) -> (s_next, command)`` for one outer period.
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The loop: design, law, rates, limits.
+    {{Parameters: cfg}}
 
     Returns
     -------

@@ -35,8 +35,13 @@ from dataclasses import dataclass
 
 from quadsym.common.errors import ParameterError
 from quadsym.common.checks import finite as _finite
+from quadsym.common.docs import shared_doc
 
 __all__ = ["Gust", "Faults", "NO_FAULTS"]
+
+#: The times parameter of every schedule (``quadsym.common.docs``).
+TIMES_DOC = """t : array_like
+    Times (s)."""
 
 
 @dataclass(frozen=True)
@@ -71,18 +76,16 @@ class Gust:
             raise ParameterError("gust peak", self.peak, "three forces (N)")
         object.__setattr__(self, "peak", peak)
 
+    @shared_doc(t=TIMES_DOC)
     def force(self, t):
-        """The force at times ``t`` (s): an array of shape ``t.shape + (3,)`` (N).
+        """The gust's 1-cosine force at times ``t`` (s).
 
-        Parameters
-        ----------
-        t : array_like
-            Times (s).
+        {{Parameters: t}}
 
         Returns
         -------
-        numpy.ndarray
-            Force (N, Earth frame).
+        numpy.ndarray, shape ``t.shape + (3,)``
+            Force (N, Earth frame), zero outside [start, start + duration].
         """
         import numpy as np
 
@@ -168,13 +171,11 @@ class Faults:
 
         return vehicle if self.mass_scale == 1.0 else replace(vehicle, mass=vehicle.mass * self.mass_scale)
 
+    @shared_doc(t=TIMES_DOC)
     def outage(self, t):
         """Whether the position link is down at times ``t`` (s): a boolean array.
 
-        Parameters
-        ----------
-        t : array_like
-            Times (s).
+        {{Parameters: t}}
 
         Returns
         -------
@@ -189,13 +190,11 @@ class Faults:
         start, duration = self.position_outage
         return (t >= start) & (t < start + duration)
 
+    @shared_doc(t=TIMES_DOC)
     def force(self, t):
         """External force at times ``t`` (s): shape ``t.shape + (3,)`` (N, Earth frame).
 
-        Parameters
-        ----------
-        t : array_like
-            Times (s).
+        {{Parameters: t}}
 
         Returns
         -------

@@ -11,6 +11,8 @@ import numpy as np
 from quadsym.common.errors import ParameterError
 from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, REFERENCE_SIZE, outer_period_function
 from quadsym.sim.plant import STATE_SIZE
+from quadsym.common.docs import shared_doc
+from quadsym.sim.closed_loop import LOOP_DOCS
 
 __all__ = ["run_loop", "initial_loop_state"]
 
@@ -38,6 +40,7 @@ def _runner(cfg, periods, compiled):
     return _RUNNERS[key]
 
 
+@shared_doc(**LOOP_DOCS)
 def initial_loop_state(cfg, plant_state, integrator):
     """Loop state s from a plant state (16) and the outer integrator (3).
 
@@ -45,10 +48,7 @@ def initial_loop_state(cfg, plant_state, integrator):
     vehicle's position (the first reference sample is then not a jump only
     if it starts there: set ``s[28:31]`` to the first reference otherwise).
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The loop: design, law, rates, limits.
+    {{Parameters: cfg}}
     plant_state : (16,) array
         Position (m), velocity (m/s), Euler angles (rad), body rates (rad/s), rotor speeds (rad/s).
     integrator : (3,) array
@@ -67,13 +67,11 @@ def initial_loop_state(cfg, plant_state, integrator):
     return s
 
 
+@shared_doc(**LOOP_DOCS)
 def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, compiled=True, force=None):
     """Iterate the closed loop for ``K = len(references)`` outer periods.
 
-    Parameters
-    ----------
-    cfg : LoopConfig
-        The loop: design, law, rates, limits.
+    {{Parameters: cfg}}
     s0 : (31,) array
         Loop state at the start (see :func:`initial_loop_state`).
     references : (K, 9) array

@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 from quadsym.common.errors import ParameterError
+from quadsym.common.docs import shared_doc
 
 __all__ = [
     "PAPER_PERIOD",
@@ -25,6 +26,19 @@ __all__ = [
     "SCENARIOS",
     "scenario_trajectory",
 ]
+
+#: Parameters of the periodic paths, documented alike (``quadsym.common.docs``).
+LAP_DOCS = {
+    "period": """period : float, optional
+    Time of one lap (s). Default :data:`PAPER_PERIOD` (4 pi).""",
+    "start": """start : sequence of 3 floats, optional
+    Start point (m). Default (0, 0, :data:`PAPER_ALTITUDE`).""",
+    "laps": """laps : float, optional
+    Number of laps; sets ``duration`` = laps * period (s). Default 1.""",
+    "refused": """ParameterError
+    If the size, period or laps is not a finite number > 0, or ``start``
+    is not three finite numbers.""",
+}
 
 #: Period of the paper's circle and figure-8 (s): 4 pi (Sec. 8.1).
 PAPER_PERIOD = 4 * math.pi
@@ -113,6 +127,7 @@ class Hover(Trajectory):
         return np.tile(self.point, (n, 1)), np.zeros((n, 3)), np.zeros((n, 3))
 
 
+@shared_doc(**LAP_DOCS)
 class Circle(_Lap):
     """A horizontal circle of ``radius`` (m) and ``period`` (s) through the start point.
 
@@ -123,18 +138,9 @@ class Circle(_Lap):
     ----------
     radius : float, optional
         Radius (m). Default 1.
-    period : float, optional
-        Time of one lap (s). Default :data:`PAPER_PERIOD` (4 pi).
-    start : sequence of 3 floats, optional
-        Start point (m). Default (0, 0, :data:`PAPER_ALTITUDE`).
-    laps : float, optional
-        Number of laps; sets ``duration`` = laps * period (s). Default 1.
+    {{period, start, laps}}
 
-    Raises
-    ------
-    ParameterError
-        If radius, period or laps is not a finite number > 0, or ``start``
-        is not three finite numbers.
+    {{Raises: refused}}
     """
 
     def __init__(self, radius=1.0, period=PAPER_PERIOD, start=(0.0, 0.0, PAPER_ALTITUDE), laps=1.0):
@@ -149,6 +155,7 @@ class Circle(_Lap):
         return pos, vel, acc
 
 
+@shared_doc(**LAP_DOCS)
 class FigureEight(_Lap):
     """A horizontal figure-8 (lemniscate of Gerono): x = A sin(w t), y = (A/2) sin(2 w t), w = 2 pi/period.
 
@@ -158,18 +165,12 @@ class FigureEight(_Lap):
     ----------
     amplitude : float, optional
         A, the half-width along x (m). Default 1.
-    period : float, optional
-        Time of one lap (s). Default :data:`PAPER_PERIOD` (4 pi).
+    {{period}}
     start : sequence of 3 floats, optional
         Start point, the crossing of the 8 (m). Default (0, 0, :data:`PAPER_ALTITUDE`).
-    laps : float, optional
-        Number of laps; sets ``duration`` = laps * period (s). Default 1.
+    {{laps}}
 
-    Raises
-    ------
-    ParameterError
-        If amplitude, period or laps is not a finite number > 0, or ``start``
-        is not three finite numbers.
+    {{Raises: refused}}
     """
 
     def __init__(self, amplitude=1.0, period=PAPER_PERIOD, start=(0.0, 0.0, PAPER_ALTITUDE), laps=1.0):
