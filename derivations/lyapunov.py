@@ -23,7 +23,7 @@ from quadsym.params import AXES
 
 from .backstepping import error_dynamics, tracker_symbols
 
-__all__ = ["lyapunov_derivative", "ASSUMPTIONS"]
+__all__ = ["lyapunov_derivative", "lyapunov_derivative_before_49", "ASSUMPTIONS"]
 
 ASSUMPTIONS = (
     "P1 diagonal positive definite (commutes with K_i), so P2 = P1 K_i/m (49) is symmetric positive definite",
@@ -85,3 +85,37 @@ def lyapunov_derivative(general_p1=False):
         "r_dot": r_dot,
         "force_error": force_error,
     }
+
+
+def lyapunov_derivative_before_49(dynamics="printed"):
+    """L_dot of (46)-(47) with P2 still free (diagonal, positive), the step from (47) to (48).
+
+    Parameters
+    ----------
+    dynamics : {"printed", "corrected"}
+        Substitute (12) as printed (+F~_d, as the paper does on its way to
+        (48)) or corrected (-F~_d). The term in P2 does not depend on it.
+
+    Returns
+    -------
+    dict
+        ``L_dot`` expanded; ``P1``, ``P2`` (diagonal positive symbols),
+        ``Kr``, ``Ki``, ``m``, ``r``, ``rho``, ``force_error``.
+    """
+    if dynamics not in ("printed", "corrected"):
+        raise ValueError(f"dynamics must be 'printed' or 'corrected', got {dynamics!r}")
+    s = tracker_symbols()
+    m = s["m"]
+    r = sp.Matrix([sp.Symbol(f"r_{a}", real=True) for a in AXES])
+    rho, force_error = s["rho"], s["force_error"]
+    kr, ki = sp.diag(*s["kr"]), sp.diag(*s["ki"])
+    p1 = sp.diag(*[sp.Symbol(f"p1_{a}", positive=True) for a in AXES])
+    p2 = sp.diag(*[sp.Symbol(f"p2_{a}", positive=True) for a in AXES])
+    lyap = (r.T * p1 * r)[0] / 2 + (rho.T * p2 * rho)[0] / 2  # (46)
+    sign = 1 if dynamics == "printed" else -1
+    r_dot = (-kr * r - ki * rho + sign * force_error) / m  # (12)
+    grad_r = sp.Matrix([lyap.diff(v) for v in r])
+    grad_rho = sp.Matrix([lyap.diff(v) for v in rho])
+    l_dot = sp.expand((grad_r.T * r_dot)[0] + (grad_rho.T * r)[0])  # (47): rho_dot = r (Leibniz)
+    return {"L_dot": l_dot, "P1": p1, "P2": p2, "Kr": kr, "Ki": ki, "m": m, "r": r, "rho": rho,
+            "force_error": force_error}

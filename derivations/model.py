@@ -14,6 +14,7 @@ __all__ = [
     "model_expressions",
     "vee",
     "body_rates_from_rotation",
+    "vertical_acceleration_from_earth_frame",
 ]
 
 
@@ -118,3 +119,37 @@ def body_rates_from_rotation(euler_rate_matrix=None):
         "from_euler_rates": from_w,
         "difference": sp.simplify(from_rotation - from_w),
     }
+
+
+def vertical_acceleration_from_earth_frame():
+    """w_dot, the body-frame vertical acceleration, derived from the Earth-frame model (5)-(6).
+
+    U = R xi_dot (R Earth to body), so U_dot = R_dot xi_dot + R xi_ddot with
+    xi_ddot from (5) and R_dot from differentiating (4) along eta(t). The
+    result is expressed in U = R xi_dot and the body rates w = W eta_dot of
+    the corrected (1), by substituting xi_dot = R^T U and eta_dot = W^-1 w.
+
+    Returns
+    -------
+    dict
+        ``w_dot`` (simplified), ``symbols`` (:func:`symbols`: U = (u, v, w_z),
+        w = (p, q, r), the angles, mu, m, g).
+    """
+    s = symbols()
+    t = sp.Symbol("t", real=True)
+    angles = [sp.Function(n, real=True)(t) for n in ("phi", "theta", "psi")]
+    vel = sp.Matrix([sp.Function(f"xidot_{a}", real=True)(t) for a in "xyz"])
+    ops = sympy_ops()
+    rot = eq.rotation_matrix(ops, *angles)
+    w_body = (rot * vel)[2]
+    acc = eq.earth_translational_dynamics(ops, angles, s["mu"], s["m"], s["g"])  # (5)
+    w_dot = w_body.diff(t)
+    w_dot = w_dot.subs({vel[k].diff(t): acc[k] for k in range(3)})
+    # back to U and w: xi_dot = R^T U, eta_dot = W^-1 w (at the current angles)
+    plain = dict(zip(angles, (s["phi"], s["theta"], s["psi"])))
+    rot_plain = eq.rotation_matrix(ops, s["phi"], s["theta"], s["psi"])
+    eta_dot = eq.euler_rate_matrix_inverse(ops, s["phi"], s["theta"]) * s["w"]
+    rates = {angles[k].diff(t): eta_dot[k] for k in range(3)}
+    xi_dot = rot_plain.T * s["U"]
+    w_dot = w_dot.subs(rates).subs({vel[k]: xi_dot[k] for k in range(3)}).subs(plain)
+    return {"w_dot": sp.simplify(w_dot), "symbols": s}

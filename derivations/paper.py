@@ -14,6 +14,11 @@ __all__ = [
     "body_translational_dynamics_printed",
     "error_dynamics_printed",
     "body_frame_error_printed",
+    "SLIDING_BOUNDS_PRINTED",
+    "vertical_acceleration_printed",
+    "lyapunov_derivative_printed",
+    "IDENTIFIED_SEC8",
+    "TABLE_1_PRINTED",
 ]
 
 
@@ -120,3 +125,68 @@ def body_frame_error_printed(rotation, e):
         The printed body-frame error e_B (m).
     """
     return rotation @ e
+
+
+#: Eq. (13) as printed: ||e|| <= ||r|| / sigma_min(lambda), ||e_dot|| <= ||r||, as the factors
+#: c_e, c_edot of ||e|| <= c_e ||r||, ||e_dot|| <= c_edot ||r|| for a scalar lambda (sigma_min = lambda).
+SLIDING_BOUNDS_PRINTED = {"e": lambda lam: 1 / lam, "e_dot": lambda lam: 1}
+
+
+def vertical_acceleration_printed(thrust, phi, theta, mass, gravity):
+    """Eq. (20) as printed: w_dot = mu / m - g cos(phi) cos(theta) (from the printed (3)).
+
+    Parameters
+    ----------
+    thrust : sympy.Expr
+        Total thrust mu (N).
+    phi, theta : sympy.Expr
+        Roll and pitch (rad).
+    mass, gravity : sympy.Expr
+        m (kg), g (m/s^2).
+
+    Returns
+    -------
+    sympy.Expr
+        The body-frame vertical acceleration w_dot by (20) (m/s^2).
+    """
+    return thrust / mass - gravity * sp.cos(phi) * sp.cos(theta)
+
+
+def lyapunov_derivative_printed(r, rho, force_error, p1, p2, kr, ki, mass):
+    """Eq. (48) as printed.
+
+    L_dot = -r^T (P1 K_r/m) r - r^T (P1 K_i/m) [int r] + r^T P1 F~_d/m - [int r^T] P2 r.
+    (The PDF extraction gives "+ r^T P1 F~_d/m - [int_0^t r^T dt] P2 r": the
+    last term carries a minus sign.)
+
+    Parameters
+    ----------
+    r, rho, force_error : sympy.Matrix
+        r, int r dt, F~_d (3x1).
+    p1, p2, kr, ki : sympy.Matrix
+        P1, P2, K_r, K_i (3x3).
+    mass : sympy.Expr
+        m (kg).
+
+    Returns
+    -------
+    sympy.Expr
+        The printed L_dot.
+    """
+    return sp.expand((-(r.T * p1 * kr * r) / mass - (r.T * p1 * ki * rho) / mass + (r.T * p1 * force_error) / mass
+                      - (rho.T * p2 * r))[0])
+
+
+#: Sec. 8: "we get the wn as 1.26-1.22 rad/s and zeta as 0.60-0.59 to control the quadrotor's
+#: pitch and roll angles respectively. These values are substituted in (15) and (34)-(36)".
+IDENTIFIED_SEC8 = {"pitch": {"wn": 1.26, "zeta": 0.60}, "roll": {"wn": 1.22, "zeta": 0.59}}
+
+#: Table 1 as printed, entries as strings (their printed digits), with its caption.
+TABLE_1_PRINTED = {
+    "caption": "Table 1 The four test cases used to generate the experimental results for this section.",
+    "header": ("Percent of error", "8-figure", "Circle"),
+    ("figure8", "backstepping"): "2.3356",
+    ("figure8", "pid"): "2.33357",
+    ("circle", "backstepping"): "1.8655",
+    ("circle", "pid"): "1.8654",
+}
