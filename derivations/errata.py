@@ -223,18 +223,36 @@ ERRATA = (
         equations="Sec. 8.2 (claim)",
         printed="'the backstepping derived PID position control loop eliminates positional overshoot' (Fig. 12)",
         corrected=(
-            "true of the PID that equals the backstepping law, whose integrator is re-initialised by -jump/lambda "
-            "at every reference jump (as at start-up); the PID as printed, integrating e alone, overshoots a step "
-            "by about 30 % because of its zeros (simulated: 0.92 m on the 2.8 m step of Fig. 12)"
+            "true only of the PID that equals the backstepping law, whose integrator is re-initialised by "
+            "-jump/lambda at every reference jump (as at start-up), and even then the overshoot is not zero and "
+            "grows with lambda: between goal points xi_dot_d = 0, so D acts on the measured velocity, and the "
+            "step loop from m s^2 X = u is X/X_d = lam (2 zeta wn s + wn^2)/((s + lam)(s^2 + 2 zeta wn s + wn^2)): "
+            "2.7 / 8.5 / 15.5 % (x axis) for lambda = zeta wn / 1.0 / 1.5; on the 2.83 m step of Fig. 12 "
+            "0.058 / 0.226 / 0.412 m by the linear loop with the designed attitude PID, 0.054 / 0.222 / 0.418 m "
+            "simulated. The PID as printed, integrating e alone, with D on the measured velocity as flown, has "
+            "X/X_d = (gP s + gI)/(s^3 + gD s^2 + gP s + gI) and overshoots a step by 36.5 % (x; 36.9 % y), not "
+            "'about 30 %' (29.4 % is the loop with D on the error, (gD s^2 + gP s + gI)/(...), which is not how "
+            "it is flown); on the 2.83 m step: 1.04 m linear (perfect attitude), 0.98 m linear with the attitude "
+            "PID, 0.988 m simulated without the tilt limit and 0.918 m with it. The tilt limit (pi/6, integrator "
+            "held while clipped) makes the large step's overshoot smaller, not worse"
         ),
         why=(
             "int r is continuous across a reference jump while e + lambda int e jumps with it, so after a jump the "
-            "printed PID differs from backstepping by K_i times the jump."
+            "printed PID differs from backstepping by K_i times the jump. The transfer functions are derived from "
+            "the double integrator with the PID as flown and, for the compensated PID, again from the error "
+            "dynamics (12)-(14); the overshoots come from those closed forms (python-control step_info), "
+            "independently of the simulator, which agrees within 0.012 m (motor lag, 100 Hz hold, tilt limit)."
         ),
         tests=("tests/test_scenarios.py::test_printed_pid_overshoots_goal_points_and_compensated_does_not",
                "tests/test_closed_loop.py::test_pid_reference_jump_compensation_matches_backstepping",
-               "tests/test_response.py::test_reference_step_overshoot_matches_scipy"),
-        where="quadsym/closed_loop.py (reference_jumps)",
+               "tests/test_errata_more.py::test_waypoint_loops_from_the_double_integrator",
+               "tests/test_errata_more.py::test_derived_step_loop_equals_backstepping_error_dynamics",
+               "tests/test_errata_more.py::test_flown_waypoint_reference_has_no_velocity",
+               "tests/test_errata_more.py::test_printed_pid_step_overshoot_is_36_5_percent",
+               "tests/test_errata_more.py::test_tilt_limit_reduces_the_printed_pid_overshoot",
+               "tests/test_errata_more.py::test_derived_pid_overshoot_depends_on_lambda",
+               "tests/test_errata_more.py::test_derived_step_overshoot_grows_with_lambda"),
+        where="quadsym/closed_loop.py (reference_jumps); derivations/step_response.py",
     ),
     Erratum(
         equations="(17), (18)",
