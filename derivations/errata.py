@@ -270,6 +270,108 @@ ERRATA = (
         ),
         where="quadsym/equations.py: inverse_kinematics",
     ),
+    Erratum(
+        equations="(13)",
+        printed="||e|| <= ||r|| / sigma_min(lambda), ||e_dot|| <= ||r||",
+        corrected=(
+            "in sup norms, for ||e(0)|| <= sup ||r|| / sigma_min(lambda): sup ||e|| <= sup ||r|| / sigma_min(lambda) "
+            "(as printed) but sup ||e_dot|| <= (1 + sigma_max(lambda)/sigma_min(lambda)) sup ||r||, i.e. "
+            "2 sup ||r|| for lambda = c I (34), and the 2 is reached. Read pointwise in t neither bound holds "
+            "(after r drops to 0, e decays but is not 0)"
+        ),
+        why=(
+            "Per axis e = r/(s + lam) and e_dot = r s/(s + lam) = r (1 - lam/(s + lam)); the L1 norms of their "
+            "impulse responses, the gains between sup norms, are 1/lam and 1 + 1 = 2. With r = +R for a time T, "
+            "then -R, e_dot jumps to -R (2 - exp(-lam T)) just after the switch: |e_dot| > ||r|| for every T > 0."
+        ),
+        tests=("tests/test_errata_more.py::test_sliding_bound_on_e_dot_is_twice_r",
+               "tests/test_errata_more.py::test_printed_e_dot_bound_fails_on_a_switching_r",
+               "tests/test_errata_more.py::test_e_dot_bound_numerically_with_a_smooth_r"),
+        where="derivations/bounds.py (quadsym relies on no bound of (13))",
+    ),
+    Erratum(
+        equations="(20)",
+        printed="w_d_dot = mu_d/m - g cos(phi_d) cos(theta_d), 'calculated by using (3)'",
+        corrected=(
+            "w_dot = mu/m - g cos(phi) cos(theta) - (p v - q u), the z row of the corrected (3); (20) is exact only "
+            "where p v = q u (at hover, or without rotation); its linearisation (25) is unaffected"
+        ),
+        why=(
+            "Derived a second way, from the Earth-frame (5): w = (R xi_dot)_z differentiated along the motion with "
+            "xi_ddot of (5) and R_dot of (4), then written in U and the body rates of (1). The printed form "
+            "follows from the printed (3) and inherits its missing transport term (erratum (3)): pitching at "
+            "0.5 rad/s while moving forward at 2 m/s, it leaves out 1 m/s^2."
+        ),
+        tests=("tests/test_errata_more.py::test_vertical_acceleration_has_transport_term",),
+        where=(
+            "derivations/model.py: vertical_acceleration_from_earth_frame (quadsym/equations.py: "
+            "desired_vertical_acceleration and quadsym/backstepping.py still use the printed (20); the value "
+            "reaches only the linear mixer's (45))"
+        ),
+    ),
+    Erratum(
+        equations="(34)-(36), with the values of Sec. 8",
+        printed=(
+            "lambda = c1 I, K_r = c2 I, K_i = c3 I, and Sec. 8: 'wn as 1.26-1.22 rad/s and zeta as 0.60-0.59' "
+            "(pitch, roll) 'are substituted in (15) and (34)-(36)'"
+        ),
+        corrected=(
+            "(15) with the identified values gives per-axis gains: K_r = 2 m zeta wn = 1.512 m / 1.440 m (5.0 % "
+            "apart), K_i = m wn^2 = 1.588 m / 1.488 m (6.7 %), lambda = zeta wn = 0.756 / 0.720 1/s: not multiples "
+            "of I, so (37)-(38) with common c1, c2, c3 cannot carry the identified design. With unequal gains the "
+            "Earth-frame PID output must be rotated by the yaw, (22)-(23); rotating the error first differs by "
+            "(g_y - g_x) sin(psi)"
+        ),
+        why=(
+            "Matching (14)'s s^2 + (K_r/m) s + K_i/m with s^2 + 2 zeta wn s + wn^2 gives (15) per axis. The "
+            "commutator of the yaw rotation with diag(g_x, g_y) is (g_y - g_x) sin(psi) [[0, 1], [1, 0]], zero "
+            "only for equal gains or psi = 0: (34)-(36) are what the body-frame form (37)-(38) needs, and the "
+            "paper's own values violate them."
+        ),
+        tests=("tests/test_errata_more.py::test_identified_values_contradict_scalar_gain_matrices",),
+        where="quadsym/presets.py (per-axis x, y designs); quadsym/equations.py: pid_attitude (rotates the output)",
+    ),
+    Erratum(
+        equations="(48), the P2 term",
+        printed=(
+            "L_dot = -r^T (P1 K_r/m) r - r^T (P1 K_i/m) [int r dt] + r^T P1 F~_d/m - [int r^T dt] P2 r"
+        ),
+        corrected=(
+            "... + [int_0^t r^T dt] P2 r (plus; the sign of the F~_d term is erratum (12), (48), (50)); with it "
+            "P2 = P1 K_i/m (49) cancels the cross terms and gives (50)"
+        ),
+        why=(
+            "(47) is r^T P1 r_dot + [int r^T] P2 r, and substituting (12) changes only its first term. With the "
+            "printed minus, (49) leaves -2 r^T P1 K_i [int r]/m in (50), and (48) reduces to (50) only for "
+            "P2 = -P1 K_i/m, which is negative definite, contradicting (46)."
+        ),
+        tests=("tests/test_errata_more.py::test_printed_48_has_wrong_sign_on_p2_term",
+               "tests/test_errata_more.py::test_printed_48_with_49_does_not_give_50"),
+        where="derivations/lyapunov.py: lyapunov_derivative_before_49, lyapunov_derivative",
+    ),
+    Erratum(
+        equations="Table 1 (caption, precision)",
+        printed=(
+            "caption 'The four test cases used to generate the experimental results for this section.'; "
+            "Percent of error, 8-figure / circle: classical backstepping 2.3356 / 1.8655, backstepping with PID "
+            "tracker 2.33357 / 1.8654"
+        ),
+        corrected=(
+            "the table gives Err% = 100 ||xi_d - xi|| / |xi_d| (defined only in the text; its aggregation over time "
+            "is not stated) for two controllers on two paths. The PID's 8-figure entry has five decimals where the "
+            "others have four: at the table's precision it reads 2.3336 (as quadsym's README reads it), a gap of "
+            "0.0020 (0.09 %) to backstepping, not the 0.0001 of the circle. A fourth decimal of Err% means "
+            "nothing without the frame origin, the time aggregation and the time shift, which the paper leaves open"
+        ),
+        why=(
+            "Counting the printed digits. Err% divides by |xi_d|, the desired point's distance from the Earth-frame "
+            "origin: the same tracking (a 0.05 s lag on a 1 m circle) gives Err% 2.00 at 0.75 m altitude and 1.77 "
+            "at 1 m, and a 0.1 ms change of the time shift moves it by 0.004, 40 times the 1e-4 printed."
+        ),
+        tests=("tests/test_errata_more.py::test_table_1_pid_figure8_entry_has_an_extra_digit",
+               "tests/test_errata_more.py::test_err_percent_depends_on_the_origin"),
+        where="quadsym/metrics.py (aggregation stated); quadsym/experiments.py: PAPER (keeps the printed 2.33357)",
+    ),
 )
 
 
