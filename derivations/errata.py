@@ -13,7 +13,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["Erratum", "ERRATA", "render_markdown", "main"]
+__all__ = ["Erratum", "ERRATA", "Assumption", "ASSUMPTIONS", "render_markdown", "main"]
 
 
 @dataclass(frozen=True)
@@ -375,13 +375,69 @@ ERRATA = (
 )
 
 
+@dataclass(frozen=True)
+class Assumption:
+    """A number a scenario needs that the paper does not give (not an erratum: a choice, labelled).
+
+    Parameters
+    ----------
+    what : str
+        The quantity.
+    value : str
+        The value quadsym uses, with its unit.
+    paper : str
+        What the paper says about it.
+    where : str
+        Where it is defined.
+    effect : str
+        Which reported numbers it sets.
+    """
+
+    what: str
+    value: str
+    paper: str
+    where: str
+    effect: str
+
+
+ASSUMPTIONS = (
+    Assumption(
+        what="Fig. 12 way-point hold",
+        value="8 s at each goal point",
+        paper="Sec. 8.2 gives the goal points (0, 0, 0.75), (-1, -1, 0.75), (1, 1, 0.75) but no timing",
+        where="quadsym/trajectories.py: scenario_trajectory ('waypoints', GoalPoints(..., hold=8.0))",
+        effect=(
+            "the window in which each step's overshoot is measured (Fig. 12 numbers, erratum Sec. 8.2); 8 s is "
+            "about six time constants of the slowest designed pole (lambda = 0.72 1/s), so each step settles"
+        ),
+    ),
+    Assumption(
+        what="Fig. 13 square hold",
+        value="2.5 s at each goal point",
+        paper="Sec. 8.3 gives goal points 0.5 m apart and an infrequently sampled trajectory, but no timing",
+        where="quadsym/trajectories.py: scenario_trajectory ('square', GoalPoints(square_goal_points(), hold=2.5))",
+        effect="the square's maximum cross-track error and overshoot (Fig. 13, compared with the paper's 0.10 m)",
+    ),
+    Assumption(
+        what="Fig. 13 square side",
+        value="1 m (two 0.5 m steps per side, a corner at the hover point)",
+        paper="Sec. 8.3 gives 0.5 m between goal points, not the square's size",
+        where=(
+            "quadsym/trajectories.py: square_goal_points(side=1.0, spacing=0.5); quadsym/scenario_metrics.py: "
+            "the corners used for the cross-track error"
+        ),
+        effect="the square's path and so its cross-track error (Fig. 13)",
+    ),
+)
+
+
 def render_markdown():
     """The text of ERRATA.md.
 
     Returns
     -------
     str
-        Markdown: a header, then one section per entry of :data:`ERRATA`.
+        Markdown: a header, one section per entry of :data:`ERRATA`, then the list of :data:`ASSUMPTIONS`.
     """
     lines = [
         "# Errata: where quadsym departs from the paper",
@@ -404,6 +460,18 @@ def render_markdown():
             "- **Tests:** " + ", ".join(f"`{t}`" for t in item.tests),
             "",
         ]
+    lines += [
+        "## Assumptions: scenario constants the paper does not give",
+        "",
+        "Not errata: numbers the simulated scenarios need and the paper leaves open, labelled ASSUMPTION.",
+        "",
+    ]
+    for item in ASSUMPTIONS:
+        lines += [
+            f"- **{item.what}: {item.value}** (ASSUMPTION). Paper: {item.paper}. Defined in `{item.where}`. "
+            f"Sets: {item.effect}.",
+        ]
+    lines.append("")
     return "\n".join(lines)
 
 

@@ -300,3 +300,26 @@ def test_derived_step_overshoot_grows_with_lambda():
     # lam -> oo: the second-order loop with the zero of (2 zeta wn s + wn^2)
     num, den = [2 * zeta * wn, wn**2], [1, 2 * zeta * wn, wn**2]
     assert percent[-1] < ct.step_info(ct.tf(num, den))["Overshoot"]
+
+
+# ---------------------------------------------------------------- assumptions
+
+
+def test_assumptions_list_the_scenario_constants():
+    """The 8 s and 2.5 s holds and the 1 m square are recorded as ASSUMPTIONS, rendered, and are what is flown."""
+    from quadsym.derivations.errata import ASSUMPTIONS, render_markdown
+
+    whats = {a.what: a for a in ASSUMPTIONS}
+    assert set(whats) >= {"Fig. 12 way-point hold", "Fig. 13 square hold", "Fig. 13 square side"}
+    text = render_markdown()
+    heading = "## Assumptions: scenario constants the paper does not give"
+    assert heading in text
+    below = text.split(heading, 1)[1]
+    for a in whats.values():
+        assert f"**{a.what}: {a.value}** (ASSUMPTION)" in below
+    waypoints, square = scenario_trajectory("waypoints"), scenario_trajectory("square")
+    assert waypoints.hold == 8.0 and whats["Fig. 12 way-point hold"].value.startswith("8 s")
+    assert square.hold == 2.5 and whats["Fig. 13 square hold"].value.startswith("2.5 s")
+    side = np.ptp(square.points[:, 0])
+    steps = np.linalg.norm(np.diff(square.points, axis=0), axis=1)
+    assert side == 1.0 and np.allclose(steps, 0.5) and whats["Fig. 13 square side"].value.startswith("1 m")
