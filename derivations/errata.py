@@ -241,7 +241,10 @@ ERRATA = (
             "printed PID differs from backstepping by K_i times the jump. The transfer functions are derived from "
             "the double integrator with the PID as flown and, for the compensated PID, again from the error "
             "dynamics (12)-(14); the overshoots come from those closed forms (python-control step_info), "
-            "independently of the simulator, which agrees within 0.012 m (motor lag, 100 Hz hold, tilt limit)."
+            "independently of the simulator. The simulated way-point overshoot agrees with the linear loop (outer PID "
+            "and designed attitude PID) within 0.012 m for the derived PID at each lambda and within 0.02 m for "
+            "the printed one without the tilt limit; the linear loop leaves out the motor lag, the 100 Hz hold "
+            "and the tilt limit."
         ),
         tests=("tests/test_scenarios.py::test_printed_pid_overshoots_goal_points_and_compensated_does_not",
                "tests/test_closed_loop.py::test_pid_reference_jump_compensation_matches_backstepping",
