@@ -13,7 +13,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["Erratum", "ERRATA", "render_markdown", "main"]
+__all__ = ["Erratum", "ERRATA", "Assumption", "ASSUMPTIONS", "render_markdown", "main"]
 
 
 @dataclass(frozen=True)
@@ -223,18 +223,39 @@ ERRATA = (
         equations="Sec. 8.2 (claim)",
         printed="'the backstepping derived PID position control loop eliminates positional overshoot' (Fig. 12)",
         corrected=(
-            "true of the PID that equals the backstepping law, whose integrator is re-initialised by -jump/lambda "
-            "at every reference jump (as at start-up); the PID as printed, integrating e alone, overshoots a step "
-            "by about 30 % because of its zeros (simulated: 0.92 m on the 2.8 m step of Fig. 12)"
+            "true only of the PID that equals the backstepping law, whose integrator is re-initialised by "
+            "-jump/lambda at every reference jump (as at start-up), and even then the overshoot is not zero and "
+            "grows with lambda: between goal points xi_dot_d = 0, so D acts on the measured velocity, and the "
+            "step loop from m s^2 X = u is X/X_d = lam (2 zeta wn s + wn^2)/((s + lam)(s^2 + 2 zeta wn s + wn^2)): "
+            "2.7 / 8.5 / 15.5 % (x axis) for lambda = zeta wn / 1.0 / 1.5; on the 2.83 m step of Fig. 12 "
+            "0.058 / 0.226 / 0.412 m by the linear loop with the designed attitude PID, 0.054 / 0.222 / 0.418 m "
+            "simulated. The PID as printed, integrating e alone, with D on the measured velocity as flown, has "
+            "X/X_d = (gP s + gI)/(s^3 + gD s^2 + gP s + gI) and overshoots a step by 36.5 % (x; 36.9 % y), not "
+            "'about 30 %' (29.4 % is the loop with D on the error, (gD s^2 + gP s + gI)/(...), which is not how "
+            "it is flown); on the 2.83 m step: 1.04 m linear (perfect attitude), 0.98 m linear with the attitude "
+            "PID, 0.988 m simulated without the tilt limit and 0.918 m with it. The tilt limit (pi/6, integrator "
+            "held while clipped) makes the large step's overshoot smaller, not worse"
         ),
         why=(
             "int r is continuous across a reference jump while e + lambda int e jumps with it, so after a jump the "
-            "printed PID differs from backstepping by K_i times the jump."
+            "printed PID differs from backstepping by K_i times the jump. The transfer functions are derived from "
+            "the double integrator with the PID as flown and, for the compensated PID, again from the error "
+            "dynamics (12)-(14); the overshoots come from those closed forms (python-control step_info), "
+            "independently of the simulator. The simulated way-point overshoot agrees with the linear loop (outer PID "
+            "and designed attitude PID) within 0.012 m for the derived PID at each lambda and within 0.02 m for "
+            "the printed one without the tilt limit; the linear loop leaves out the motor lag, the 100 Hz hold "
+            "and the tilt limit."
         ),
         tests=("tests/test_scenarios.py::test_printed_pid_overshoots_goal_points_and_compensated_does_not",
                "tests/test_closed_loop.py::test_pid_reference_jump_compensation_matches_backstepping",
-               "tests/test_response.py::test_reference_step_overshoot_matches_scipy"),
-        where="quadsym/sim/closed_loop.py (reference_jumps)",
+               "tests/test_errata_more.py::test_waypoint_loops_from_the_double_integrator",
+               "tests/test_errata_more.py::test_derived_step_loop_equals_backstepping_error_dynamics",
+               "tests/test_errata_more.py::test_flown_waypoint_reference_has_no_velocity",
+               "tests/test_errata_more.py::test_printed_pid_step_overshoot_is_36_5_percent",
+               "tests/test_errata_more.py::test_tilt_limit_reduces_the_printed_pid_overshoot",
+               "tests/test_errata_more.py::test_derived_pid_overshoot_depends_on_lambda",
+               "tests/test_errata_more.py::test_derived_step_overshoot_grows_with_lambda"),
+        where="quadsym/sim/closed_loop.py (reference_jumps); derivations/step_response.py",
     ),
     Erratum(
         equations="(17), (18)",
@@ -252,6 +273,164 @@ ERRATA = (
         ),
         where="quadsym/laws/equations.py: inverse_kinematics",
     ),
+    Erratum(
+        equations="(13)",
+        printed="||e|| <= ||r|| / sigma_min(lambda), ||e_dot|| <= ||r||",
+        corrected=(
+            "in sup norms, for ||e(0)|| <= sup ||r|| / sigma_min(lambda): sup ||e|| <= sup ||r|| / sigma_min(lambda) "
+            "(as printed) but sup ||e_dot|| <= (1 + sigma_max(lambda)/sigma_min(lambda)) sup ||r||, i.e. "
+            "2 sup ||r|| for lambda = c I (34), and the 2 is reached. Read pointwise in t neither bound holds "
+            "(after r drops to 0, e decays but is not 0)"
+        ),
+        why=(
+            "Per axis e = r/(s + lam) and e_dot = r s/(s + lam) = r (1 - lam/(s + lam)); the L1 norms of their "
+            "impulse responses, the gains between sup norms, are 1/lam and 1 + 1 = 2. With r = +R for a time T, "
+            "then -R, e_dot jumps to -R (2 - exp(-lam T)) just after the switch: |e_dot| > ||r|| for every T > 0."
+        ),
+        tests=("tests/test_errata_more.py::test_sliding_bound_on_e_dot_is_twice_r",
+               "tests/test_errata_more.py::test_printed_e_dot_bound_fails_on_a_switching_r",
+               "tests/test_errata_more.py::test_e_dot_bound_numerically_with_a_smooth_r"),
+        where="derivations/bounds.py (quadsym relies on no bound of (13))",
+    ),
+    Erratum(
+        equations="(20)",
+        printed="w_d_dot = mu_d/m - g cos(phi_d) cos(theta_d), 'calculated by using (3)'",
+        corrected=(
+            "w_dot = mu/m - g cos(phi) cos(theta) - (p v - q u), the z row of the corrected (3); (20) is exact only "
+            "where p v = q u (at hover, or without rotation); its linearisation (25) is unaffected"
+        ),
+        why=(
+            "Derived a second way, from the Earth-frame (5): w = (R xi_dot)_z differentiated along the motion with "
+            "xi_ddot of (5) and R_dot of (4), then written in U and the body rates of (1). The printed form "
+            "follows from the printed (3) and inherits its missing transport term (erratum (3)): pitching at "
+            "0.5 rad/s while moving forward at 2 m/s, it leaves out 1 m/s^2."
+        ),
+        tests=("tests/test_errata_more.py::test_vertical_acceleration_has_transport_term",),
+        where=(
+            "derivations/model.py: vertical_acceleration_from_earth_frame (quadsym/laws/equations.py: "
+            "desired_vertical_acceleration and quadsym/laws/backstepping.py still use the printed (20); the value "
+            "reaches only the linear mixer's (45))"
+        ),
+    ),
+    Erratum(
+        equations="(34)-(36), with the values of Sec. 8",
+        printed=(
+            "lambda = c1 I, K_r = c2 I, K_i = c3 I, and Sec. 8: 'wn as 1.26-1.22 rad/s and zeta as 0.60-0.59' "
+            "(pitch, roll) 'are substituted in (15) and (34)-(36)'"
+        ),
+        corrected=(
+            "(15) with the identified values gives per-axis gains: K_r = 2 m zeta wn = 1.512 m / 1.440 m (5.0 % "
+            "apart), K_i = m wn^2 = 1.588 m / 1.488 m (6.7 %), lambda = zeta wn = 0.756 / 0.720 1/s: not multiples "
+            "of I, so (37)-(38) with common c1, c2, c3 cannot carry the identified design. With unequal gains the "
+            "Earth-frame PID output must be rotated by the yaw, (22)-(23); rotating the error first differs by "
+            "(g_y - g_x) sin(psi)"
+        ),
+        why=(
+            "Matching (14)'s s^2 + (K_r/m) s + K_i/m with s^2 + 2 zeta wn s + wn^2 gives (15) per axis. The "
+            "commutator of the yaw rotation with diag(g_x, g_y) is (g_y - g_x) sin(psi) [[0, 1], [1, 0]], zero "
+            "only for equal gains or psi = 0: (34)-(36) are what the body-frame form (37)-(38) needs, and the "
+            "paper's own values violate them."
+        ),
+        tests=("tests/test_errata_more.py::test_identified_values_contradict_scalar_gain_matrices",),
+        where="quadsym/design/presets.py (per-axis x, y designs); quadsym/laws/equations.py: pid_attitude (rotates the output)",
+    ),
+    Erratum(
+        equations="(48), the P2 term",
+        printed=(
+            "L_dot = -r^T (P1 K_r/m) r - r^T (P1 K_i/m) [int r dt] + r^T P1 F~_d/m - [int r^T dt] P2 r"
+        ),
+        corrected=(
+            "... + [int_0^t r^T dt] P2 r (plus; the sign of the F~_d term is erratum (12), (48), (50)); with it "
+            "P2 = P1 K_i/m (49) cancels the cross terms and gives (50)"
+        ),
+        why=(
+            "(47) is r^T P1 r_dot + [int r^T] P2 r, and substituting (12) changes only its first term. With the "
+            "printed minus, (49) leaves -2 r^T P1 K_i [int r]/m in (50), and (48) reduces to (50) only for "
+            "P2 = -P1 K_i/m, which is negative definite, contradicting (46)."
+        ),
+        tests=("tests/test_errata_more.py::test_printed_48_has_wrong_sign_on_p2_term",
+               "tests/test_errata_more.py::test_printed_48_with_49_does_not_give_50"),
+        where="derivations/lyapunov.py: lyapunov_derivative_before_49, lyapunov_derivative",
+    ),
+    Erratum(
+        equations="Table 1 (caption, precision)",
+        printed=(
+            "caption 'The four test cases used to generate the experimental results for this section.'; "
+            "Percent of error, 8-figure / circle: classical backstepping 2.3356 / 1.8655, backstepping with PID "
+            "tracker 2.33357 / 1.8654"
+        ),
+        corrected=(
+            "the table gives Err% = 100 ||xi_d - xi|| / |xi_d| (defined only in the text; its aggregation over time "
+            "is not stated) for two controllers on two paths. The PID's 8-figure entry has five decimals where the "
+            "others have four: at the table's precision it reads 2.3336 (as quadsym's README reads it), a gap of "
+            "0.0020 (0.09 %) to backstepping, not the 0.0001 of the circle. A fourth decimal of Err% means "
+            "nothing without the frame origin, the time aggregation and the time shift, which the paper leaves open"
+        ),
+        why=(
+            "Counting the printed digits. Err% divides by |xi_d|, the desired point's distance from the Earth-frame "
+            "origin: the same tracking (a 0.05 s lag on a 1 m circle) gives Err% 2.00 at 0.75 m altitude and 1.77 "
+            "at 1 m, and a 0.1 ms change of the time shift moves it by 0.004, 40 times the 1e-4 printed."
+        ),
+        tests=("tests/test_errata_more.py::test_table_1_pid_figure8_entry_has_an_extra_digit",
+               "tests/test_errata_more.py::test_err_percent_depends_on_the_origin"),
+        where="quadsym/sim/metrics.py (aggregation stated); quadsym/experiments/section8.py: PAPER (keeps the printed 2.33357)",
+    ),
+)
+
+
+@dataclass(frozen=True)
+class Assumption:
+    """A number a scenario needs that the paper does not give (not an erratum: a choice, labelled).
+
+    Parameters
+    ----------
+    what : str
+        The quantity.
+    value : str
+        The value quadsym uses, with its unit.
+    paper : str
+        What the paper says about it.
+    where : str
+        Where it is defined.
+    effect : str
+        Which reported numbers it sets.
+    """
+
+    what: str
+    value: str
+    paper: str
+    where: str
+    effect: str
+
+
+ASSUMPTIONS = (
+    Assumption(
+        what="Fig. 12 way-point hold",
+        value="8 s at each goal point",
+        paper="Sec. 8.2 gives the goal points (0, 0, 0.75), (-1, -1, 0.75), (1, 1, 0.75) but no timing",
+        where="quadsym/sim/trajectories.py: scenario_trajectory ('waypoints', GoalPoints(..., hold=8.0))",
+        effect=(
+            "the window in which each step's overshoot is measured (Fig. 12 numbers, erratum Sec. 8.2); 8 s is "
+            "about six time constants of the slowest designed pole (lambda = 0.72 1/s), so each step settles"
+        ),
+    ),
+    Assumption(
+        what="Fig. 13 square hold",
+        value="2.5 s at each goal point",
+        paper="Sec. 8.3 gives goal points 0.5 m apart and an infrequently sampled trajectory, but no timing",
+        where="quadsym/sim/trajectories.py: scenario_trajectory ('square', GoalPoints(square_goal_points(), hold=2.5))",
+        effect="the square's maximum cross-track error and overshoot (Fig. 13, compared with the paper's 0.10 m)",
+    ),
+    Assumption(
+        what="Fig. 13 square side",
+        value="1 m (two 0.5 m steps per side, a corner at the hover point)",
+        paper="Sec. 8.3 gives 0.5 m between goal points, not the square's size",
+        where=(
+            "quadsym/sim/trajectories.py: square_goal_points(side=1.0, spacing=0.5); quadsym/sim/scenario_metrics.py: "
+            "the corners used for the cross-track error"
+        ),
+        effect="the square's path and so its cross-track error (Fig. 13)",
+    ),
 )
 
 
@@ -261,7 +440,7 @@ def render_markdown():
     Returns
     -------
     str
-        Markdown: a header, then one section per entry of :data:`ERRATA`.
+        Markdown: a header, one section per entry of :data:`ERRATA`, then the list of :data:`ASSUMPTIONS`.
     """
     lines = [
         "# Errata: where quadsym departs from the paper",
@@ -284,6 +463,18 @@ def render_markdown():
             "- **Tests:** " + ", ".join(f"`{t}`" for t in item.tests),
             "",
         ]
+    lines += [
+        "## Assumptions: scenario constants the paper does not give",
+        "",
+        "Not errata: numbers the simulated scenarios need and the paper leaves open, labelled ASSUMPTION.",
+        "",
+    ]
+    for item in ASSUMPTIONS:
+        lines += [
+            f"- **{item.what}: {item.value}** (ASSUMPTION). Paper: {item.paper}. Defined in `{item.where}`. "
+            f"Sets: {item.effect}.",
+        ]
+    lines.append("")
     return "\n".join(lines)
 
 

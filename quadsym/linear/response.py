@@ -7,7 +7,11 @@ Two responses per axis, both from the gains alone:
   is the backstepping law. Its poles are the designed ones and nothing else.
 - a *reference step* without feed-forward (x_d jumps by 1 m): the closed loop
   X/X_d = (gD s^2 + gP s + gI)/(s^3 + gD s^2 + gP s + gI) has the PID's zeros,
-  which make it overshoot even though every pole is well damped.
+  which make it overshoot even though every pole is well damped. This is the
+  derivative acting on the error; as flown (the derivative on the measured
+  velocity, goal points without velocity) the zero of D is absent and the
+  printed PID overshoots more, 36.5 % (``quadsym.derivations.step_response``,
+  ERRATA.md).
 """
 
 import numpy as np

@@ -336,7 +336,7 @@ def square_goal_points(side=1.0, spacing=0.5, altitude=PAPER_ALTITUDE):
     Parameters
     ----------
     side : float, optional
-        Side of the square (m). Default 1.
+        Side of the square (m). Default 1 (ASSUMPTION: the paper gives only the 0.5 m spacing).
     spacing : float, optional
         Distance between goal points (m). Default 0.5.
     altitude : float, optional
@@ -375,8 +375,10 @@ def scenario_trajectory(name):
 
     - ``hover``: hold (0, 0, 0.75).
     - ``circle``, ``figure8``: one lap of period 4 pi s, radius / amplitude 1 m.
-    - ``waypoints``: (0, 0, 0.75) -> (-1, -1, 0.75) -> (1, 1, 0.75), 8 s each (Fig. 12).
-    - ``square``: goal points 0.5 m apart around a 1 m square, 2.5 s each (Fig. 13).
+    - ``waypoints``: (0, 0, 0.75) -> (-1, -1, 0.75) -> (1, 1, 0.75), 8 s each (Fig. 12; the 8 s hold is
+      an ASSUMPTION: the paper gives no timing).
+    - ``square``: goal points 0.5 m apart around a 1 m square, 2.5 s each (Fig. 13; the 1 m side and
+      the 2.5 s hold are ASSUMPTIONS: the paper gives only the 0.5 m spacing).
 
     Parameters
     ----------
@@ -400,7 +402,9 @@ def scenario_trajectory(name):
     if name == "figure8":
         return FigureEight()
     if name == "waypoints":
+        # ASSUMPTION: hold 8 s (the paper gives the points, not the timing)
         return GoalPoints([(0, 0, PAPER_ALTITUDE), (-1, -1, PAPER_ALTITUDE), (1, 1, PAPER_ALTITUDE)], hold=8.0)
     if name == "square":
+        # ASSUMPTION: hold 2.5 s and (square_goal_points) side 1 m; the paper gives only the 0.5 m spacing
         return GoalPoints(square_goal_points(), hold=2.5)
     raise ParameterError("scenario", name, "one of " + ", ".join(SCENARIOS))
