@@ -1,0 +1,25 @@
+"""System identification of the closed-loop attitude response from flight logs.
+
+The room holds the readers of PX4 flight logs (:mod:`.logs`: ULog files, the CSVs of pyulog's
+``ulog2csv``, plain CSVs), the selection of flight segments and their resampling onto one
+uniform grid (:mod:`.segments`), the least-squares fit of a low-order model with dead time from
+the attitude setpoint to the attitude angle (:mod:`.fit`), synthetic logs from known models for
+the tests (:mod:`.synthetic`), and the core of the ``quadsym identify`` command
+(:mod:`.command`). Importing the room is cheap: SciPy, Matplotlib and pyulog are imported by the
+functions that need them.
+"""
+
+from quadsym.errors import QuadsymError
+
+__all__ = ["IdentificationError", "OutputExistsError"]
+
+
+class IdentificationError(QuadsymError):
+    """A flight log or an option of the identification is unusable.
+
+    The message is one line naming the parameter (or the file) and what is allowed.
+    """
+
+
+class OutputExistsError(IdentificationError):
+    """The output directory exists already and overwriting it was not asked for."""
