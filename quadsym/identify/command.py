@@ -1,0 +1,279 @@
+"""Core of ``quadsym identify PATH... [--axis roll,pitch] [--model ...] [--json] [--out DIR] [--force]``.
+
+:func:`identify` reads the logs, selects their flight segments and fits each axis;
+:func:`write_outputs` writes the design-file fragment, the JSON, the figures and a report.
+"""
+
+import json
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import IdentificationError, OutputExistsError
+from .fit import BOUNDS, MODELS, fit_axis, frequency_response
+from .logs import read_logs
+from .segments import select_segments
+
+__all__ = ["AXES", "IdentificationResult", "identify", "write_outputs"]
+
+#: The axes that can be identified.
+AXES = ("roll", "pitch")
+_UNITS = {"wn": "rad/s", "zeta": "", "tau_s": "s", "delay_s": "s", "gain": "rad/rad"}
+
+
+@dataclass
+class IdentificationResult:
+    """What :func:`identify` found.
+
+    Parameters
+    ----------
+    model : str
+        ``"second-order"`` or ``"first-order"``.
+    source : list of str
+        The paths read, as given.
+    dt : float
+        Grid step (s).
+    axes : dict
+        ``{axis: AxisFit}`` per identified axis.
+    details : dict
+        ``{axis: {"segments": [...], "warnings": [...], "samples": int}}`` and the
+        ``"excluded"`` stretches; see :meth:`to_json`.
+    """
+
+    model: str
+    source: list
+    dt: float
+    axes: dict = field(default_factory=dict)
+    details: dict = field(default_factory=dict)
+
+    def to_json(self):
+        """The result as a JSON-ready dict.
+
+        Returns
+        -------
+        dict
+            ``{"model", "source", "dt_s", "axes": {axis: {parameters..., "fit_percent",
+            "window_s", "samples", "std", "segments", "warnings"}}, "excluded"}``; times in s on
+            the log clock, angles in rad.
+        """
+        axes = {}
+        for axis, fitted in self.axes.items():
+            info = self.details[axis]
+            windows = [s["window_s"] for s in info["segments"]]
+            axes[axis] = {**{k: _round(v) for k, v in fitted.params.items()},
+                          "fit_percent": round(fitted.fit_percent, 2),
+                          "window_s": [windows[0][0], windows[-1][1]], "samples": info["samples"],
+                          "std": {k: _round(v) for k, v in fitted.std.items()},
+                          "segments": info["segments"], "warnings": list(info["warnings"])}
+        return {"model": self.model, "source": list(self.source), "dt_s": _round(self.dt), "axes": axes,
+                "excluded": self.details.get("excluded", [])}
+
+
+def _round(value):
+    return float(f"{value:.6g}")
+
+
+def _parse_axes(axes):
+    items = axes.split(",") if isinstance(axes, str) else list(axes)
+    names = [str(a).strip().lower() for a in items]
+    bad = [a for a in names if a not in AXES]
+    if not names or bad:
+        raise IdentificationError(f"axis must be roll, pitch or roll,pitch, got {axes!r}")
+    return list(dict.fromkeys(names))
+
+
+def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_thrust=0.1, max_angle=1.0,
+             min_excitation=0.02):
+    """Identify the closed-loop attitude response setpoint -> angle from flight logs.
+
+    Parameters
+    ----------
+    paths : sequence of str or path
+        ``.ulg`` files, ulog2csv CSVs, plain CSVs (``t, roll_sp, roll, pitch_sp, pitch``, s and
+        rad), or directories of them.
+    axes : str or sequence of str
+        Axes to identify, among "roll" and "pitch" (a string may list them comma-separated).
+    model : {"second-order", "first-order"}
+        Model structure, see :mod:`quadsym.identify.fit`.
+    dt : float, optional
+        Grid step (s); default the median attitude sample interval of the first log.
+    idle_thrust : float
+        Normalised thrust setpoint (0..1) at or below which the vehicle is on the ground.
+    max_angle : float
+        Largest angle (rad) of a used instant; beyond is a flip.
+    min_excitation : float
+        Smallest setpoint standard deviation (rad) of a segment used for an axis; when no
+        segment reaches it, all are used and the result carries a warning.
+
+    Returns
+    -------
+    IdentificationResult
+        Parameters, standard errors, fit, windows and warnings per axis.
+
+    Raises
+    ------
+    IdentificationError
+        Unreadable logs, unknown axis or model, or no flight segment to fit.
+    """
+    axes = _parse_axes(axes)
+    if model not in MODELS:
+        raise IdentificationError(f"model must be one of {sorted(MODELS)}, got {model!r}")
+    logs = read_logs(paths)
+    selections = []
+    for log in logs:
+        missing = [a for a in axes if a not in log.angles]
+        if missing:
+            raise IdentificationError(f"axis {missing[0]!r} has no setpoint and angle columns in {log.source}")
+        selections.append(select_segments(log, dt=dt, idle_thrust=idle_thrust, max_angle=max_angle))
+        dt = selections[0].dt
+    segments = [s for sel in selections for s in sel.segments]
+    excluded = [{"source": log.source, **e} for log, sel in zip(logs, selections) for e in sel.excluded]
+    if not segments:
+        raise IdentificationError(f"paths: no flight segment found (armed, thrust above {idle_thrust}, angles within "
+                                  f"{max_angle} rad, no dropout, at least 3 s); left out: {excluded[:4]}")
+    result = IdentificationResult(model, [str(p) for p in ([paths] if isinstance(paths, (str, Path)) else paths)], dt)
+    result.details["excluded"] = excluded
+    for axis in axes:
+        spread = [float(np.std(s.setpoints[axis])) for s in segments]
+        used = [s for s, sd in zip(segments, spread) if sd >= min_excitation]
+        warnings = []
+        if not used:
+            used = segments
+            warnings.append(f"{axis} not excited: setpoint std {max(spread):.4g} rad below {min_excitation} rad in "
+                            "every segment; the parameters are not to be trusted")
+        fitted = fit_axis([(s.setpoints[axis], s.angles[axis]) for s in used], dt, model)
+        warnings += [f"{name} ended on its search bound {BOUNDS[name]}" + (
+            ": the response is first-order like, try model first-order" if name == "zeta" else "")
+            for name in fitted.at_bounds]
+        result.axes[axis] = fitted
+        result.details[axis] = {
+            "samples": int(sum(s.t.size for s in used)), "warnings": warnings, "used": used,
+            "segments": [{"source": s.source, "window_s": [round(w, 4) for w in s.window], "samples": int(s.t.size),
+                          "fit_percent": round(f, 2)} for s, f in zip(used, fitted.segment_fits)]}
+    return result
+
+
+def _toml(result):
+    fits = ", ".join(f"{a} {f.fit_percent:.1f} %" for a, f in result.axes.items())
+    lines = ["# Closed-loop attitude response (setpoint -> angle) identified by quadsym identify",
+             f"# source: {', '.join(result.source)}", f"# fit (NRMSE, as MATLAB compare): {fits}",
+             "# PX4 frames (NED world, FRD body); in a z-up FLU frame pitch changes sign, the parameters do not",
+             "[inner]", f'model = "{result.model}"']
+    for axis, fitted in result.axes.items():
+        lines += ["", f"[inner.{axis}]"]
+        lines += [f"{k} = {_round(v)!r}" + (f"  # {_UNITS[k]}" if _UNITS[k] else "") for k, v in fitted.params.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _fit_figure(result, axis, path):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9, 5.5), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1))
+    for i, (s, yhat) in enumerate(zip(result.details[axis]["used"], result.axes[axis].modelled)):
+        top.plot(s.t, s.setpoints[axis], color="0.6", lw=0.8, label="setpoint" if i == 0 else None)
+        top.plot(s.t, s.angles[axis], color="C0", lw=1.0, label="measured" if i == 0 else None)
+        top.plot(s.t, yhat, color="C1", lw=1.0, ls="--", label="model" if i == 0 else None)
+        bottom.plot(s.t, s.angles[axis] - yhat, color="C3", lw=0.8)
+    top.set_ylabel(f"{axis} (rad)")
+    top.set_title(f"{axis}: {result.model} model, fit {result.axes[axis].fit_percent:.1f} %")
+    top.legend(loc="upper right")
+    bottom.set_ylabel("residual (rad)")
+    bottom.set_xlabel("time (s, log clock)")
+    fig.savefig(path, dpi=110)
+
+
+def _bode_figure(result, path):
+    from matplotlib.figure import Figure
+
+    w = np.logspace(-1, 3, 500)
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    mag, phase = fig.subplots(2, 1, sharex=True)
+    for axis, fitted in result.axes.items():
+        g = frequency_response(result.model, fitted.params, w)
+        mag.semilogx(w, 20 * np.log10(np.abs(g)), label=axis)
+        phase.semilogx(w, np.degrees(np.unwrap(np.angle(g))), label=axis)
+    mag.set_ylabel("magnitude (dB)")
+    phase.set_ylabel("phase (deg)")
+    phase.set_ylim(-540, 10)
+    phase.set_xlabel("angular frequency (rad/s)")
+    mag.set_title("identified closed-loop response setpoint -> angle (dead time exact)")
+    mag.legend()
+    fig.savefig(path, dpi=110)
+
+
+def _report(result, data):
+    lines = ["# Identified closed-loop attitude response", "",
+             f"Model: `{result.model}`; source: {', '.join(f'`{s}`' for s in result.source)}; "
+             f"grid step {result.dt * 1e3:.3f} ms.", "",
+             "| axis | " + " | ".join(MODELS[result.model]) + " | fit % | samples |",
+             "|---" * (len(MODELS[result.model]) + 3) + "|"]
+    for axis, info in data["axes"].items():
+        cells = [f"{info[k]:.4g} ± {info['std'][k]:.2g}" for k in MODELS[result.model]]
+        lines.append(f"| {axis} | " + " | ".join(cells) + f" | {info['fit_percent']:.1f} | {info['samples']} |")
+    lines += ["", "Units: wn rad/s, tau_s and delay_s s, gain rad/rad. The ± are standard errors from the "
+              "Jacobian; the residuals are correlated in time, so they are optimistic.", "",
+              "Fit % is the NRMSE fit of MATLAB's `compare`: 100 (1 - ||y - yhat|| / ||y - mean(y)||).", ""]
+    for axis, info in data["axes"].items():
+        lines.append(f"## {axis}\n\n![fit](fit_{axis}.png)\n")
+        lines += [f"- {s['source']}: {s['window_s'][0]:.2f} .. {s['window_s'][1]:.2f} s, {s['samples']} samples, "
+                  f"fit {s['fit_percent']:.1f} %" for s in info["segments"]]
+        lines += [f"- **warning**: {w}" for w in info["warnings"]] + [""]
+    lines += ["## Left out", ""] + [f"- {e['reason']}: {e['window_s'][0]:.2f} .. {e['window_s'][1]:.2f} s "
+                                    f"({e['source']})" for e in data["excluded"]]
+    lines += ["", "## Bode", "", "![bode](bode.png)", ""]
+    return "\n".join(lines)
+
+
+def write_outputs(result, out_dir, force=False):
+    """Write ``identified.toml``, ``identify.json``, ``fit_<axis>.png``, ``bode.png`` and ``report.md``.
+
+    The files are written into a temporary sibling directory that is then renamed to
+    ``out_dir``, so a failure leaves no half-written output.
+
+    Parameters
+    ----------
+    result : IdentificationResult
+        What :func:`identify` returned.
+    out_dir : str or path
+        Directory to create.
+    force : bool
+        Replace ``out_dir`` if it exists.
+
+    Returns
+    -------
+    pathlib.Path
+        The output directory.
+
+    Raises
+    ------
+    OutputExistsError
+        ``out_dir`` exists and ``force`` is false.
+    """
+    out = Path(out_dir)
+    if out.exists() and not force:
+        raise OutputExistsError(f"out_dir {out} exists; allowed: a new directory, or force (--force) to replace it")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        data = result.to_json()
+        (tmp / "identified.toml").write_text(_toml(result))
+        (tmp / "identify.json").write_text(json.dumps(data, indent=2) + "\n")
+        for axis in result.axes:
+            _fit_figure(result, axis, tmp / f"fit_{axis}.png")
+        _bode_figure(result, tmp / "bode.png")
+        (tmp / "report.md").write_text(_report(result, data))
+        if out.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
+            out.rename(old / out.name)
+            tmp.rename(out)
+            shutil.rmtree(old)
+        else:
+            tmp.rename(out)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
