@@ -1,8 +1,8 @@
 """Synthetic flight logs from known closed-loop models, for the tests of the identification.
 
 The truth is simulated independently of :mod:`.fit`: the setpoint is held between its own
-samples (not a grid), delayed exactly, and the state is propagated from event to event (each
-setpoint change and each attitude sample) with the matrix exponential. A flight has a ground
+samples (not a grid), delayed exactly, and the state is propagated in modal coordinates from
+event to event (each setpoint change and each attitude sample). A flight has a ground
 stretch (thrust 0, disarmed for its first half; the pilot moves the sticks, the vehicle does not
 move) at both ends and, optionally, a roll flip through +-pi. The log can be written as a plain
 CSV, as the CSVs of pyulog's ``ulog2csv``, and as a ULog file.
@@ -39,27 +39,29 @@ def _excitation(kind, level, t, rng):
 
 
 def _truth_response(model, p, t_sp, u, t_out):
-    """Exact response at ``t_out`` to ``u`` held from each ``t_sp`` on, delayed; rest at 0."""
-    from scipy.linalg import expm
+    """Exact response at ``t_out`` to ``u`` held from each ``t_sp`` on, delayed; rest at 0.
 
+    Propagated in modal coordinates, ``z' = lambda z + b u`` per pole (the truths have distinct,
+    non-zero poles): an independent route from the fitter's discretisation.
+    """
     if model == "second-order":
         a = np.array([[0.0, 1.0], [-p["wn"] ** 2, -2 * p["zeta"] * p["wn"]]])
         b, c = np.array([0.0, p["wn"] ** 2]), np.array([p["gain"], 0.0])
     else:
         a, b, c = np.array([[-1 / p["tau_s"]]]), np.array([1 / p["tau_s"]]), np.array([p["gain"]])
-    n = a.shape[0]
-    aug = np.zeros((n + 1, n + 1))
-    aug[:n, :n], aug[:n, n] = a, b
+    lam, vectors = np.linalg.eig(a.astype(complex))
+    b_modal, c_modal = np.linalg.solve(vectors, b.astype(complex)), c @ vectors
     switch = t_sp + p["delay_s"]
     events = np.unique(np.concatenate([switch[switch < t_out[-1]], t_out]))
     i = np.searchsorted(switch, events, side="right") - 1  # the held level after each event
     level = np.where(i >= 0, u[np.clip(i, 0, None)], 0.0)
-    steps = expm(aug[None] * np.diff(events)[:, None, None])  # one matrix exponential per interval
-    x, states = np.zeros(n), [np.zeros(n)]
-    for e, v in zip(steps, level[:-1]):
-        x = e[:n, :n] @ x + e[:n, n] * v
-        states.append(x)
-    return np.array(states)[np.searchsorted(events, t_out)] @ c
+    decay = np.exp(np.outer(np.diff(events), lam))  # per interval and pole
+    drive = (decay - 1.0) / lam * b_modal * level[:-1, None]
+    z, states = np.zeros(lam.size, complex), [np.zeros(lam.size, complex)]
+    for k in range(decay.shape[0]):
+        z = decay[k] * z + drive[k]
+        states.append(z)
+    return (np.array(states)[np.searchsorted(events, t_out)] @ c_modal).real
 
 
 def synthetic_flight(truth, model="second-order", excitation=None, flight_s=60.0, ground_s=4.0, flip_at_s=None,
