@@ -2,7 +2,7 @@
 
 A grid instant is used when the vehicle flies (armed, where the log says so, and the thrust
 setpoint above idle), no angle nor setpoint is beyond ``max_angle`` (a flip wraps roll through
-+-pi and is no small-angle response), and both signals were logged around it (no dropout). Each
++-pi and is no small-angle response), and both signals were logged around it (no dropout, no NaN). Each
 excluded stretch is widened by ``pad_s`` on both sides (take-off, landing and flip transients),
 and what is left is cut into segments of at least ``min_duration_s``.
 """
@@ -132,6 +132,7 @@ def select_segments(log, dt=None, idle_thrust=0.1, max_angle=1.0, pad_s=0.5, min
     angles = {a: np.interp(t, t_att, y) for a, y in zip(axes, att)}
     j = np.clip(np.searchsorted(t_att, t, side="right"), 1, t_att.size - 1)
     gap = (t_att[j] - t_att[j - 1] > max_gap_s) | (t - t_sp[i_sp] > max_gap_s)
+    gap |= ~np.isfinite(np.vstack([*setpoints.values(), *angles.values()])).all(axis=0)  # NaN: not logged
     ground = np.zeros(t.size, bool)
     if thrust is not None:
         ground |= thrust[i_sp] <= idle_thrust
