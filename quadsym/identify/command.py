@@ -17,7 +17,7 @@ from .fit import BOUNDS, MODELS, fit_axis, frequency_response
 from .logs import read_logs
 from .segments import select_segments
 
-__all__ = ["AXES", "IdentificationResult", "identify", "write_outputs"]
+__all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs"]
 
 #: The axes that can be identified.
 AXES = ("roll", "pitch")
@@ -64,7 +64,7 @@ class IdentificationResult:
             info = self.details[axis]
             windows = [s["window_s"] for s in info["segments"]]
             axes[axis] = {**{k: _round(v) for k, v in fitted.params.items()},
-                          "fit_percent": round(fitted.fit_percent, 2),
+                          "fit_percent": round(float(fitted.fit_percent), 2),
                           "window_s": [windows[0][0], windows[-1][1]], "samples": info["samples"],
                           "std": {k: _round(v) for k, v in fitted.std.items()},
                           "segments": info["segments"], "warnings": list(info["warnings"])}
@@ -152,8 +152,30 @@ def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_
         result.details[axis] = {
             "samples": int(sum(s.t.size for s in used)), "warnings": warnings, "used": used,
             "segments": [{"source": s.source, "window_s": [round(w, 4) for w in s.window], "samples": int(s.t.size),
-                          "fit_percent": round(f, 2)} for s, f in zip(used, fitted.segment_fits)]}
+                          "fit_percent": round(float(f), 2)} for s, f in zip(used, fitted.segment_fits)]}
     return result
+
+
+def summary(result):
+    """A few lines for a terminal: per axis the parameters, the fit and the data used.
+
+    Parameters
+    ----------
+    result : IdentificationResult
+        What :func:`identify` returned.
+
+    Returns
+    -------
+    str
+        One line per axis, then one per warning.
+    """
+    lines = []
+    for axis, info in result.to_json()["axes"].items():
+        values = ", ".join(f"{k} {info[k]:.4g}" + (f" {_UNITS[k]}" if _UNITS[k] else "") for k in MODELS[result.model])
+        lines.append(f"{axis}: {values}; fit {info['fit_percent']:.1f} % over {info['samples']} samples "
+                     f"({len(info['segments'])} segments, {info['window_s'][0]:.1f}..{info['window_s'][1]:.1f} s)")
+        lines += [f"  warning: {w}" for w in info["warnings"]]
+    return "\n".join(lines)
 
 
 def _toml(result):
