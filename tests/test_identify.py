@@ -29,7 +29,10 @@ SECOND = {"roll": {"wn": 18.0, "zeta": 0.6, "delay_s": 0.03, "gain": 0.95},
 FIRST = {"roll": {"tau_s": 0.06, "delay_s": 0.035, "gain": 0.97},
          "pitch": {"tau_s": 0.09, "delay_s": 0.025, "gain": 1.03}}
 SAMPLE = 1 / 92.0  # s, one attitude sample
-#: Tolerances of the recovered parameters (relative, but the dead time: one attitude sample).
+#: Tolerances of the recovered parameters (relative, but the dead time: one attitude sample, half
+#: a sample where the setpoint keeps its own clock; a plain CSV has the setpoint held onto the
+#: attitude clock by the logger, which makes the dead time look shorter by half a sample on average).
+#: Measured: wn within 1.1 %, zeta 0.4 %, tau 0.6 %, gain 0.15 %, dead time 1.4 ms (7.9 ms plain).
 TOLERANCE = {"wn": 0.03, "zeta": 0.05, "tau_s": 0.03, "gain": 0.02}
 
 
@@ -49,10 +52,10 @@ def files(flight, tmp_path_factory):
             "plain": synthetic.write_plain_csv(log, root / "plain.csv")}
 
 
-def _assert_recovered(found, truth):
+def _assert_recovered(found, truth, delay_tolerance=SAMPLE):
     for name, value in truth.items():
         if name == "delay_s":
-            assert abs(found[name] - value) <= SAMPLE, (name, found[name], value)
+            assert abs(found[name] - value) <= delay_tolerance, (name, found[name], value)
         else:
             assert found[name] == pytest.approx(value, rel=TOLERANCE[name]), name
 
@@ -137,8 +140,8 @@ def test_second_order_parameters_are_recovered(files, kind):
     assert result["model"] == "second-order" and set(result["axes"]) == {"roll", "pitch"}
     for axis, truth in SECOND.items():
         found = result["axes"][axis]
-        _assert_recovered(found, truth)
-        assert found["fit_percent"] > 90 and found["warnings"] == []
+        _assert_recovered(found, truth, SAMPLE if kind == "plain" else SAMPLE / 2)
+        assert found["fit_percent"] > 95 and found["warnings"] == []
 
 
 @pytest.mark.parametrize("excitation", [{"roll": ("steps", 0.2), "pitch": ("chirp", 0.15)},
@@ -149,7 +152,7 @@ def test_first_order_parameters_are_recovered(excitation, tmp_path):
     for axis, truth in FIRST.items():
         found = result["axes"][axis]
         assert "wn" not in found and set(found["std"]) == {"tau_s", "delay_s", "gain"}
-        _assert_recovered(found, truth)
+        _assert_recovered(found, truth, SAMPLE / 2)
 
 
 def test_several_segments_are_fitted_at_once(files):

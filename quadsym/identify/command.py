@@ -57,7 +57,8 @@ class IdentificationResult:
         dict
             ``{"model", "source", "dt_s", "axes": {axis: {parameters..., "fit_percent",
             "window_s", "samples", "std", "segments", "warnings"}}, "excluded"}``; times in s on
-            the log clock, angles in rad.
+            the log clock, angles in rad. ``window_s`` spans the first to the last segment used;
+            with several logs (several clocks) ``segments`` gives each window with its source.
         """
         axes = {}
         for axis, fitted in self.axes.items():

@@ -121,7 +121,7 @@ def read_logs(paths):
         elif path.is_file():
             files.append((path, False))
         else:
-            raise IdentificationError(f"paths: no such file or directory: {path}")
+            raise IdentificationError(f"paths must be existing files or directories, got {str(path)!r} (no such file or directory)")
     logs, groups = [], {}
     for path, scanned in files:
         if path.suffix.lower() == ".ulg":
