@@ -132,6 +132,17 @@ def test_ulog2csv_files_are_recognised_by_header_not_name(flight, tmp_path):
     assert read.t_sp.size == log.t_sp.size and read.armed is not None
 
 
+def test_a_full_ulog2csv_export_takes_the_named_topics(flight, tmp_path):
+    log, _ = flight
+    att, sp, _ = synthetic.write_ulog2csv(log, tmp_path, prefix="log1")
+    (tmp_path / "log1_vehicle_attitude_groundtruth_0.csv").write_text(att.read_text())  # alike, not ours
+    (tmp_path / "log1_mc_virtual_attitude_setpoint_0.csv").write_text(sp.read_text())
+    (tmp_path / "log1_vehicle_attitude_1.csv").write_text(att.read_text())  # a second instance
+    (tmp_path / "log1_sensor_combined_0.csv").write_text("timestamp,gyro_rad[0]\n1,0\n2,0\n")
+    (read,) = logs.read_logs([tmp_path])
+    assert "log1_vehicle_attitude_0.csv" in read.source and read.t_att.size == log.t_att.size
+
+
 # --- recovery of known models --------------------------------------------------------------------
 
 @pytest.mark.parametrize("kind", ["ulg", "ulog2csv", "plain"])

@@ -115,11 +115,14 @@ def read_logs(paths):
     for path in map(Path, paths):
         if path.is_dir():
             found = sorted(p for p in path.iterdir() if p.suffix.lower() in (".ulg", ".csv"))
-            files += [(p, True) for p in found]
+            # in a full ulog2csv export, other topics can look alike (vehicle_attitude_groundtruth,
+            # mc_virtual_attitude_setpoint): where the topics are named, the names decide
+            named = any(_TOPIC.match(p.name) for p in found)
+            files += [(p, "named" if named else "scanned") for p in found]
             if not found:
                 raise IdentificationError(f"paths: directory {path} holds no .ulg or .csv file")
         elif path.is_file():
-            files.append((path, False))
+            files.append((path, ""))
         else:
             raise IdentificationError(f"paths must be existing files or directories, got {str(path)!r} (no such file or directory)")
     logs, groups = [], {}
@@ -128,12 +131,12 @@ def read_logs(paths):
             logs.append(_read_ulog(path))
             continue
         kind = _classify(_header(path))
+        match = _TOPIC.match(path.name)
         if kind == "plain":
             logs.append(_read_plain(path))
-        elif kind:
-            match = _TOPIC.match(path.name)
+        elif kind and (match or scanned != "named"):
             groups.setdefault((path.parent, match.group(1) if match else ""), []).append((kind, path))
-        elif not scanned:
+        elif not kind and not scanned:
             raise IdentificationError(f"{path}: columns must be a {_KNOWN}; got {_header(path)[:8]}")
     logs += [_read_ulog2csv(members) for members in groups.values()]
     if not logs:
