@@ -132,6 +132,17 @@ def test_ulog2csv_files_are_recognised_by_header_not_name(flight, tmp_path):
     assert read.t_sp.size == log.t_sp.size and read.armed is not None
 
 
+def test_setpoint_from_q_d_when_newer_px4_drops_the_euler_angles(flight, tmp_path):
+    log, _ = flight
+    _, sp, _ = synthetic.write_ulog2csv(log, tmp_path)
+    header, *rows = sp.read_text().splitlines()
+    keep = [i for i, name in enumerate(header.split(",")) if name not in ("roll_body", "pitch_body")]
+    sp.write_text("\n".join(",".join(r.split(",")[i] for i in keep) for r in [header, *rows]) + "\n")
+    (read,) = logs.read_logs([tmp_path])
+    np.testing.assert_allclose(read.setpoints["pitch"], log.setpoints["pitch"], atol=1e-6)
+    np.testing.assert_allclose(read.thrust_sp, log.thrust_sp, atol=1e-6)  # |thrust_body|
+
+
 def test_a_full_ulog2csv_export_takes_the_named_topics(flight, tmp_path):
     log, _ = flight
     att, sp, _ = synthetic.write_ulog2csv(log, tmp_path, prefix="log1")
@@ -332,7 +343,8 @@ def flightlogs():
 
 
 #: Fit % measured with the second-order model (aquaquad roll 94.3, pitch 87.6; s250 roll 95.1,
-#: pitch 84.5), rounded down to what the tests ask.
+#: pitch 84.5), rounded down to what the tests ask. The AquaQuad's response is overdamped: zeta
+#: ends on its bound 2 (with a warning) and the first-order model fits as well (94.3, 87.6).
 REAL_FIT = {"aquaquad-2016-09-17": {"roll": 90, "pitch": 85}, "s250-2016-12-13": {"roll": 90, "pitch": 80}}
 
 

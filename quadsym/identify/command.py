@@ -119,6 +119,7 @@ def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_
     IdentificationError
         Unreadable logs, unknown axis or model, or no flight segment to fit.
     """
+    paths = [paths] if isinstance(paths, (str, Path)) else list(paths)
     axes = _parse_axes(axes)
     if model not in MODELS:
         raise IdentificationError(f"model must be one of {sorted(MODELS)}, got {model!r}")
@@ -135,7 +136,7 @@ def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_
     if not segments:
         raise IdentificationError(f"paths: no flight segment found (armed, thrust above {idle_thrust}, angles within "
                                   f"{max_angle} rad, no dropout, at least 3 s); left out: {excluded[:4]}")
-    result = IdentificationResult(model, [str(p) for p in ([paths] if isinstance(paths, (str, Path)) else paths)], dt)
+    result = IdentificationResult(model, [str(p) for p in paths], dt)
     result.details["excluded"] = excluded
     for axis in axes:
         spread = [float(np.std(s.setpoints[axis])) for s in segments]
