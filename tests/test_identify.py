@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quadsym.errors import QuadsymError
+from quadsym.common.errors import QuadsymError
 from quadsym.identify import IdentificationError, OutputExistsError
 from quadsym.identify import fit, logs, segments, synthetic
 from quadsym.identify.command import identify, summary, write_outputs
@@ -370,3 +370,49 @@ def test_real_flips_are_excluded(flightlogs):
     for t0, t1 in (s["window_s"] for s in result["axes"]["roll"]["segments"]):
         assert all(t1 < f0 or t0 > f1 for f0, f1 in flips)
     assert result["axes"]["roll"]["fit_percent"] > 90
+
+
+# ---------------------------------------------------------------------------------------------
+# The command line
+# ---------------------------------------------------------------------------------------------
+
+
+def _cli(argv, capsys):
+    from quadsym.cli.main import main
+
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_cli_json_reports_each_axis(files, capsys):
+    code, out, err = _cli(["identify", str(files["plain"]), "--json"], capsys)
+    assert code == 0, err
+    data = json.loads(out)
+    for axis in ("roll", "pitch"):
+        for key in ("wn", "zeta", "delay_s", "gain", "fit_percent", "window_s", "samples"):
+            assert key in data["axes"][axis]
+    assert abs(data["axes"]["roll"]["wn"] / SECOND["roll"]["wn"] - 1) < 0.03
+
+
+def test_cli_writes_outputs_and_refuses_to_overwrite(files, tmp_path, capsys):
+    out = tmp_path / "ident"
+    code, _, err = _cli(["identify", str(files["plain"]), "--out", str(out)], capsys)
+    assert code == 0, err
+    assert {"identified.toml", "identify.json", "fit_roll.png", "bode.png", "report.md"} <= {p.name for p in out.iterdir()}
+    before = sorted((p.name, p.stat().st_mtime_ns) for p in out.iterdir())
+    code, _, err = _cli(["identify", str(files["plain"]), "--out", str(out)], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "--force" in err
+    assert sorted((p.name, p.stat().st_mtime_ns) for p in out.iterdir()) == before
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["identify", "no-such-file.ulg"], "no-such-file"),
+    (["identify", "{plain}", "--axis", "yaw"], "axis"),
+    (["identify", "{plain}", "--model", "third-order"], "--model"),
+])
+def test_cli_bad_input_is_one_line_exit_2(files, capsys, argv, word):
+    argv = [a.format(plain=files["plain"]) for a in argv]
+    code, out, err = _cli(argv, capsys)
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1 and word in err
+    assert "Traceback" not in err

@@ -7,9 +7,13 @@ the attitude setpoint to the attitude angle (:mod:`.fit`), synthetic logs from k
 the tests (:mod:`.synthetic`), and the core of the ``quadsym identify`` command
 (:mod:`.command`). Importing the room is cheap: SciPy, Matplotlib and pyulog are imported by the
 functions that need them.
+
+May import ``quadsym.common`` … ``quadsym.missions`` (it needs only ``quadsym.common``); the
+design file it writes is read by ``quadsym.design.design_file``.
 """
 
-from quadsym.errors import QuadsymError
+from quadsym.common import errors as _errors
+from quadsym.common.errors import QuadsymError
 
 __all__ = ["IdentificationError", "OutputExistsError"]
 
@@ -21,5 +25,5 @@ class IdentificationError(QuadsymError):
     """
 
 
-class OutputExistsError(IdentificationError):
+class OutputExistsError(IdentificationError, _errors.OutputExistsError):
     """The output directory exists already and overwriting it was not asked for."""
