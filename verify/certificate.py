@@ -98,7 +98,24 @@ def _claim(name, value, bound, relation="<="):
     return Claim(name, bool(passed and math.isfinite(value)), float(value), float(bound), relation)
 
 
-def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
+class _Reported(list):
+    """A list of claims that tells ``on_claim`` of each one appended."""
+
+    def __init__(self, on_claim):
+        super().__init__()
+        self.on_claim = on_claim
+
+    def append(self, claim):
+        super().append(claim)
+        if self.on_claim is not None:
+            self.on_claim(claim)
+
+    def extend(self, claims):
+        for claim in claims:
+            self.append(claim)
+
+
+def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim=None):
     """Verify a design.
 
     Parameters
@@ -113,6 +130,9 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         Gains to verify instead of the design's own (to check that corrupted gains are caught).
     fly : bool
         Fly the scenarios (Assumption 3 and the Lyapunov function along a flight).
+    on_claim : callable, optional
+        Called with each :class:`Claim` as soon as it is decided (``quadsym verify``
+        prints them so).
 
     Returns
     -------
@@ -146,7 +166,8 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     cfg = LoopConfig(design, "pid", rate=rate)
     gains = gains or design_gains(design)
     grav = design.vehicle.gravity
-    claims = list(check_roots(gains))
+    claims = _Reported(on_claim)
+    claims.extend(check_roots(gains))
 
     lyap = check_error_dynamics()
     claims.append(_claim("error dynamics (12): L of (46) never increases (largest relative step increase)",
@@ -205,7 +226,7 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         "mass_error_pct": 100.0 * min(-min(lighter), min(heavier)),
         "mass_error_range_pct": [100.0 * min(lighter), 100.0 * min(heavier)],
     }
-    return Certificate(design.name, rate, attitude_lag, claims, margins, details, figures)
+    return Certificate(design.name, rate, attitude_lag, list(claims), margins, details, figures)
 
 
 def _markdown(cert):

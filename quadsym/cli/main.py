@@ -6,8 +6,10 @@ Bad input of any kind exits with code 2 and one line on stderr; no traceback.
 import sys
 
 from quadsym.cli import export_c, gains, identify, simulate, verify
+from quadsym.common import progress
 from quadsym.common.errors import QuadsymError
 from quadsym.common.parsing import CommandParser
+from quadsym.sim.compile import CompileError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -50,10 +52,17 @@ def main(argv=None):
     try:
         args = parser.parse_args(argv)
         command = f"quadsym {args.command}"
+        progress.enable(progress.wanted(getattr(args, "json", False), args.quiet))
         return args.run(args)
+    except CompileError as exc:  # an environment problem, not bad input: one line all the same
+        print(f"{command}: error: {' '.join(str(exc).split()[:40])} (a C compiler `cc` is needed here: install gcc or "
+              f"clang, or use --backend python)", file=sys.stderr)
+        return 2
     except (QuadsymError, OSError) as exc:  # OSError: a file that cannot be read or written
         if isinstance(exc, BrokenPipeError):
             return 0
         message = " ".join(str(exc).split())  # one line, whatever the message held
         print(f"{getattr(exc, 'prog', None) or command}: error: {message}", file=sys.stderr)
         return 2
+    finally:
+        progress.enable(False)

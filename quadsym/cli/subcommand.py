@@ -38,9 +38,11 @@ class Subcommand:
         Returns
         -------
         argparse.ArgumentParser
-            The subcommand's parser, its ``run`` set as default.
+            The subcommand's parser, its ``run`` set as default; every
+            subcommand also takes ``--quiet`` (no progress on the terminal).
         """
         parser = sub.add_parser(self.name, help=self.help)
         self.arguments(parser)
+        parser.add_argument("--quiet", action="store_true", help="no progress on the terminal")
         parser.set_defaults(run=self.run)
         return parser

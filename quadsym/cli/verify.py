@@ -35,7 +35,10 @@ def _run(args):
         check_out(args.out, CERTIFICATE_FILES, args.force)
     from quadsym.verify.certificate import certify, write_certificate
 
-    cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights)
+    def show(c):  # each claim as soon as it is decided
+        print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.value:.4g} ({c.relation} {c.bound:.4g})", flush=True)
+
+    cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights, on_claim=None if args.json else show)
     paths = {}
     if args.out is not None:
         paths = write_staged(args.out, args.force, lambda directory: write_certificate(cert, directory))
@@ -44,8 +47,6 @@ def _run(args):
         print(json.dumps({"passed": report["passed"], "claims": report["claims"], "margins": report["margins"],
                           "paths": paths}))
     else:
-        for c in cert.claims:
-            print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.value:.4g} ({c.relation} {c.bound:.4g})")
         m = cert.margins
         print(f"margins: attitude lag {m['attitude_lag_s']:.3f} s, controller rate >= {m['min_rate_hz']:.1f} Hz, "
               f"mass error {m['mass_error_pct']:.1f} %")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from quadsym.common.errors import OutputExistsError, ParameterError
 
-__all__ = ["existing_ancestor", "check_out", "write_staged"]
+__all__ = ["existing_ancestor", "check_out", "write_staged", "staging_directory"]
 
 
 def existing_ancestor(path):
@@ -25,6 +25,33 @@ def existing_ancestor(path):
     path = Path(os.path.abspath(path))
     while not path.exists() and path != path.parent:
         path = path.parent
+    return path
+
+
+def staging_directory(parent, prefix=".quadsym-"):
+    """An empty directory to stage output in, with the mode the user's umask gives a new folder.
+
+    :func:`tempfile.mkdtemp` makes it owner-only (0700); renamed into place as the output, it
+    would stay so. Here it gets ``0o777 & ~umask``, as ``mkdir`` would.
+
+    Parameters
+    ----------
+    parent : str or os.PathLike
+        Where to create it (the output's file system, so the final rename is atomic).
+    prefix : str, optional
+        Start of its name.
+
+    Returns
+    -------
+    pathlib.Path
+        The new directory.
+    """
+    import tempfile
+
+    path = Path(tempfile.mkdtemp(prefix=prefix, dir=parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    path.chmod(0o777 & ~umask)
     return path
 
 
@@ -83,10 +110,9 @@ def write_staged(out, force, write):
         ``{key: path in out}``.
     """
     import shutil
-    import tempfile
 
     out = Path(out)
-    staging = Path(tempfile.mkdtemp(prefix=".quadsym-", dir=out if out.is_dir() else existing_ancestor(out)))
+    staging = staging_directory(out if out.is_dir() else existing_ancestor(out))
     try:
         payload = staging / "out"
         written = {key: Path(path).name for key, path in write(payload).items()}

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from quadsym.sim.faults import Faults, Gust
+from quadsym.common.files import staging_directory
 
 __all__ = ["fault_markdown", "FAULT_CASES", "FaultRun", "fault_case_kwargs", "run_fault_case", "gust_prediction", "fault_report",
            "fault_check"]
@@ -337,7 +338,6 @@ def main(argv=None):
     code (0 when every promise holds, 1 when one fails, 2 on bad input)."""
     import json
     import shutil
-    import tempfile
     from pathlib import Path
 
     from quadsym.design.options import DesignParser
@@ -358,7 +358,7 @@ def main(argv=None):
     except QuadsymError as exc:
         return parser.fail(exc)
     out.resolve().parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=".quadsym-faults-", dir=out.resolve().parent))
+    staging = staging_directory(out.resolve().parent, prefix=".quadsym-faults-")
     try:
         record = {}
         for name, run in fault_report(design, args.controller).items():

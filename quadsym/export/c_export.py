@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from quadsym.common.errors import QuadsymError
+from quadsym.common.files import staging_directory
 
 __all__ = ["ExportError", "STRICT_FLAGS", "generate_sources", "export_c", "build_export", "single_precision"]
 
@@ -317,7 +318,7 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
     parent = out.resolve().parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=".quadsym-export-", dir=parent))
+        staging = staging_directory(parent, prefix=".quadsym-export-")
     except OSError as exc:
         raise ExportError(f"--out: cannot write in {str(parent)!r}: {exc.strerror}") from None
     try:

@@ -16,6 +16,7 @@ from . import IdentificationError, OutputExistsError
 from .fit import BOUNDS, MODELS, fit_axis, frequency_response
 from .logs import read_logs
 from .segments import select_segments
+from quadsym.common.files import staging_directory
 
 __all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs"]
 
@@ -281,7 +282,7 @@ def write_outputs(result, out_dir, force=False):
     if out.exists() and not force:
         raise OutputExistsError(f"out_dir {out} exists; allowed: a new directory, or force (--force) to replace it")
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    tmp = staging_directory(out.parent, prefix=f".{out.name}.")
     try:
         data = result.to_json()
         (tmp / "identified.toml").write_text(_toml(result))

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from quadsym.common.errors import ParameterError
+from quadsym.common.progress import bar
 from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, LoopConfig
 from quadsym.sim.plant import STATE_SIZE, hover_state
 from quadsym.sim.run_loop import initial_loop_state, run_loop
@@ -209,8 +210,8 @@ def _start_integrator(mission, s, refs):
         mission.c_controller.reset(s[:STATE_SIZE], refs[0, 0:3])
 
 
-def _fly_chunk(mission, s, refs, motors, k, compiled):
-    """Fly ``len(refs)`` periods from loop state ``s``: (states, commands, wall time in s)."""
+def _fly_chunk(mission, log, s, refs, motors, k, compiled):
+    """Fly ``len(refs)`` periods from loop state ``s``: (states, commands); the wall time adds to ``log``."""
     n = len(refs)
     start = time.perf_counter()
     if mission.c_controller is None:
@@ -221,7 +222,8 @@ def _fly_chunk(mission, s, refs, motors, k, compiled):
         states = np.full((n, LOOP_STATE_SIZE), np.nan)
         states[:, :STATE_SIZE] = plant
         commands = np.full((n, COMMAND_SIZE), np.nan)
-    return states, commands, time.perf_counter() - start
+    log.wall += time.perf_counter() - start
+    return states, commands
 
 
 class _FlightLog:
@@ -319,18 +321,19 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     log = _FlightLog(mission.x0)
     s = initial_loop_state(mission.cfg, mission.x0, np.zeros(3))
     k = 0
-    while k < mission.total:
-        t = k * mission.period
-        position, fresh = _belief(s, mission.dropped[k])
-        _fsm_tick(mission, t, position, fresh)
-        times = t + mission.period * np.arange(min(mission.periods_per_chunk, mission.total - k))
-        refs, motors = _chunk_setpoints(mission.fsm, times)
-        if k == 0:
-            _start_integrator(mission, s, refs)
-            log.integrator.append(s[19:22].copy())
-        states, commands, wall = _fly_chunk(mission, s, refs, motors, k, compiled)
-        log.wall += wall
-        log.append(mission.fsm, times, mission.period, states, commands)
-        s = states[-1].copy()
-        k += len(times)
+    with bar(round(mission.duration, 2), f"simulating {scenario}", unit="s") as progress:
+        while k < mission.total:
+            t = k * mission.period
+            position, fresh = _belief(s, mission.dropped[k])
+            _fsm_tick(mission, t, position, fresh)
+            times = t + mission.period * np.arange(min(mission.periods_per_chunk, mission.total - k))
+            refs, motors = _chunk_setpoints(mission.fsm, times)
+            if k == 0:
+                _start_integrator(mission, s, refs)
+                log.integrator.append(s[19:22].copy())
+            states, commands = _fly_chunk(mission, log, s, refs, motors, k, compiled)
+            log.append(mission.fsm, times, mission.period, states, commands)
+            s = states[-1].copy()
+            k += len(times)
+            progress.update(round(len(times) * mission.period, 2))
     return log.result(mission)

@@ -87,6 +87,9 @@ def compile_function(fn, cc="cc", flags=_FLAGS):
     cache = cache_directory()
     lib = cache / f"{name}_{digest}.so"
     if not lib.exists():
+        from quadsym.common.progress import status
+
+        status(f"compiling {name} to C with {cc} (first run only; cached in {cache})")
         src = cache / f"{name}_{digest}.c"
         src.write_text(source)
         partial = cache / f"{name}_{digest}.so.part{os.getpid()}"
