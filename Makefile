@@ -9,9 +9,10 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= out
 
-.PHONY: demo test bench errata clean
+.PHONY: demo test test-fast notebooks activate bench errata clean
 
 $(STAMP): pyproject.toml
+	@echo "installing quadsym and its dependencies into $(VENV) (about a minute the first time) ..."
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]" > $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
@@ -36,6 +37,20 @@ demo: $(STAMP)
 # pytest exits 5 when it collects no test: that fails this target like any other failure.
 test: $(STAMP)
 	$(BIN)/pytest
+
+# The edit loop: the suite without its slowest files (the demo run, notebooks, C fuzzing).
+test-fast: $(STAMP)
+	$(BIN)/pytest -q --ignore=tests/test_report.py --ignore=tests/test_notebooks.py --ignore=tests/test_fuzz_c.py
+
+# Every notebook run top to bottom and written as HTML (with its outputs) under $(OUT)/notebooks.
+notebooks: $(STAMP)
+	mkdir -p $(OUT)/notebooks
+	$(BIN)/jupyter nbconvert --to html --execute --output-dir $(OUT)/notebooks notebooks/*.ipynb
+	@echo "notebooks: $(OUT)/notebooks/*.html"
+
+# quadsym on the PATH: print the line to type (make cannot change its caller's shell).
+activate: $(STAMP)
+	@echo ". $(VENV)/bin/activate"
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_c_step.py

@@ -6,7 +6,9 @@ approach for design of PID controller with guaranteed performance for
 micro-air UAV", Control Theory and Technology 18(1):4-18, 2020.
 
 Importing quadsym is cheap: CasADi is imported when a symbolic Function is
-first built, SymPy only by ``quadsym.derivations``.
+first built, SymPy only by ``quadsym.derivations``. The names of :data:`_LAZY`
+(``quadsym.simulate``, ``quadsym.Faults``, ``quadsym.certify`` ...) and the rooms
+(``quadsym.sim``, ``quadsym.missions`` ...) are imported when first used.
 """
 
 from quadsym.common.version import __version__
@@ -47,3 +49,36 @@ __all__ = [
     "preset_names",
     "tracker_parameters",
 ]
+
+#: Public names imported on first use (module, attribute), so that ``import quadsym`` stays cheap.
+_LAZY = {
+    "simulate": ("quadsym.missions.mission", "simulate"),
+    "SimulationResult": ("quadsym.missions.mission", "SimulationResult"),
+    "Faults": ("quadsym.sim.faults", "Faults"),
+    "Gust": ("quadsym.sim.faults", "Gust"),
+    "LoopConfig": ("quadsym.sim.closed_loop", "LoopConfig"),
+    "scenario_metrics": ("quadsym.sim.scenario_metrics", "scenario_metrics"),
+    "certify": ("quadsym.verify.certificate", "certify"),
+    "export_c": ("quadsym.export.c_export", "export_c"),
+}
+_ROOMS = {"common", "design", "laws", "sim", "linear", "export", "missions", "controller", "outputs", "identify",
+          "experiments", "campaign", "verify", "tune", "integrations", "report", "cli", "derivations"}
+
+
+def __getattr__(name):
+    """``quadsym.simulate`` and the other names of ``_LAZY``, and the rooms, imported on first use."""
+    import importlib
+
+    if name in _LAZY:
+        module, attribute = _LAZY[name]
+        value = getattr(importlib.import_module(module), attribute)
+    elif name in _ROOMS:
+        value = importlib.import_module(f"quadsym.{name}")
+    else:
+        raise AttributeError(f"module 'quadsym' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY) | _ROOMS)

@@ -124,3 +124,15 @@ def test_gains_path_imports_no_heavy_module(clean_env, tmp_path):
 def test_help_exits_0(quadsym_exe):
     out = run(quadsym_exe, "gains", "--help")
     assert out.returncode == 0 and "--wn" in out.stdout
+
+
+def test_missing_c_compiler_is_one_line(quadsym_exe, clean_env, tmp_path):
+    """Without `cc` on the PATH, `--backend c` says so in one line (exit 2), no traceback; the Python backend
+    still flies (CasADi's virtual machine)."""
+    env = dict(clean_env, PATH=str(tmp_path))  # no compiler here
+    argv = [quadsym_exe, "simulate", "--scenario", "hover", "--duration", "10"]
+    done = subprocess.run(argv + ["--backend", "c"], capture_output=True, text=True, env=env)
+    assert done.returncode == 2 and done.stdout == ""
+    assert len(done.stderr.strip().splitlines()) == 1 and "C compiler" in done.stderr and "Traceback" not in done.stderr
+    done = subprocess.run(argv + ["--json"], capture_output=True, text=True, env=env)
+    assert done.returncode == 0, done.stderr

@@ -369,9 +369,10 @@ def test_cli_write_failure_is_one_line_and_leaves_nothing(command, tmp_path, mon
     def fail(result, directory, *args, **kwargs):
         _failing_writer(Path(directory))
 
-    monkeypatch.setattr(quadsym.missions.mission, "simulate", lambda *a, **k: object())
+    monkeypatch.setattr(quadsym.missions.mission, "simulate", lambda *a, **k: __import__("types").SimpleNamespace(config=None))
     monkeypatch.setattr(quadsym.sim.scenario_metrics, "scenario_metrics", lambda *a, **k: {})
     monkeypatch.setattr(quadsym.outputs.flight_files, "write_flight", fail)
+    monkeypatch.setattr(quadsym.outputs.flight_files, "flight_provenance", lambda *a, **k: {})
     monkeypatch.setattr(certificate, "certify", lambda *a, **k: object())
     monkeypatch.setattr(certificate, "write_certificate", fail)
     out = tmp_path / "out"

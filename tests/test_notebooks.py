@@ -100,3 +100,23 @@ def test_runs_top_to_bottom(path, tmp_path):
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.output_type == "error"]
     assert not errors
     assert not list(tmp_path.iterdir()), f"{path.name}: wrote files into its working directory (use a tempdir)"
+
+
+def test_make_notebooks_command_writes_executed_html(tmp_path, clean_env):
+    """`make notebooks` runs `jupyter nbconvert --to html --execute`: the same on one notebook gives a page with
+    its outputs (the stored notebook has none)."""
+    import re
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[1]
+    makefile = (repo / "Makefile").read_text()
+    assert re.search(r"^notebooks:", makefile, flags=re.M) and "nbconvert --to html --execute" in makefile
+    jupyter = Path(sys.executable).parent / "jupyter"
+    done = subprocess.run([str(jupyter), "nbconvert", "--to", "html", "--execute", "--output-dir", str(tmp_path),
+                           str(repo / "notebooks" / "00_model_and_frames.ipynb")], capture_output=True, text=True,
+                          env=clean_env, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    html = (tmp_path / "00_model_and_frames.html").read_text()
+    assert "data:image/png;base64" in html and "jp-OutputArea" in html

@@ -60,3 +60,15 @@ def test_report_shows_the_sil_flight_equal_to_python(demo):
     text = (demo / "report.md").read_text()
     match = re.search(r"differs from the Python simulation by at most ([0-9.e+-]+)", text)
     assert match and float(match.group(1)) <= 1e-9
+
+
+def test_report_opens_with_a_one_screen_summary(demo):
+    text = (demo / "report.md").read_text()
+    headings = re.findall(r"^## (.+)$", text, flags=re.M)
+    assert headings[0] == "Summary"
+    summary = text.split("## Summary", 1)[1].split("\n## ", 1)[0].strip().splitlines()
+    assert 5 <= len(summary) <= 15  # one screen
+    assert any("Certificate**: PASS" in line for line in summary)
+    slugs = {re.sub(r"[^a-z0-9 -]", "", h.lower()).replace(" ", "-") for h in headings}
+    for anchor in re.findall(r"\]\(#([^)]+)\)", "\n".join(summary)):
+        assert anchor in slugs, anchor

@@ -32,7 +32,7 @@ def pole_plot(cert, path):
     left.set_title("Continuous: all poles (x), designed (o)")
     left.grid(True, alpha=0.3)
     left.legend(fontsize=8, loc="upper left")
-    inset = left.inset_axes([0.03, 0.05, 0.33, 0.35])
+    inset = left.inset_axes([0.13, 0.1, 0.3, 0.33])  # room for its own tick labels inside the axes
     inset.scatter(full.poles.real, full.poles.imag, marker="x", color="0.4")
     for axis, rows in full.designed.items():
         d = np.array([r[0] for r in rows])
@@ -49,7 +49,7 @@ def pole_plot(cert, path):
         right.scatter(d.real, d.imag, marker="o", s=90, facecolors="none", edgecolors=colours[axis],
                       label=f"exp(sT), {axis}")
     right.set_aspect("equal")
-    zoom = right.inset_axes([0.05, 0.05, 0.4, 0.4])
+    zoom = right.inset_axes([0.2, 0.1, 0.36, 0.36])  # room for its own tick labels inside the axes
     zoom.scatter(sampled.poles.real, sampled.poles.imag, marker="x", color="0.4")
     for axis, rows in sampled.designed.items():
         d = np.array([r[0] for r in rows])
@@ -63,7 +63,7 @@ def pole_plot(cert, path):
     right.set_ylabel("Im z")
     right.set_title(f"Sampled at {cert.rate:g} Hz: z-plane")
     right.grid(True, alpha=0.3)
-    right.legend(fontsize=8)
+    right.legend(fontsize=8, loc="upper left")
     fig.savefig(path, dpi=110)
 
 
@@ -130,20 +130,20 @@ def step_plot(cert, path):
     ideal = outer_loop_responses(gains)
     duration = ideal["x"]["t"][-1]
     periods = int(duration * cfg.rate)
-    fig = Figure(figsize=(7, 4.2), layout="constrained")
-    ax = fig.subplots()
-    for k, axis in enumerate("xyz"):
+    fig = Figure(figsize=(7, 6.4), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True, sharey=True)  # one panel per axis: equal designs draw equal curves
+    for k, (ax, axis) in enumerate(zip(axes, "xyz")):
         goal = ref.copy()
         goal[k] += step
         states, _ = run_loop(cfg, s, np.tile(goal, (periods, 1)))
         t = np.arange(1, periods + 1) / cfg.rate
-        line, = ax.plot(t, goal[k] - states[:, k], label=f"{axis}: complete loop, simulated")
-        ax.plot(ideal[axis]["t"], step * ideal[axis]["error_from_offset"], "--", color=line.get_color(),
-                label=f"{axis}: ideal third-order (designed poles)")
-    ax.axhline(0, color="0.5", lw=0.8)
-    ax.set_xlabel("t (s)")
-    ax.set_ylabel("error (m)")
-    ax.set_title(f"Position error after a {step} m reference step (PID, {cert.rate:g} Hz)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
+        ax.plot(t, goal[k] - states[:, k], color="tab:red", label="complete loop, simulated")
+        ax.plot(ideal[axis]["t"], step * ideal[axis]["error_from_offset"], "k--",
+                label="ideal third-order (designed poles)")
+        ax.axhline(0, color="0.5", lw=0.8)
+        ax.set_ylabel(f"{axis} error (m)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel("t (s)")
+    axes[0].set_title(f"Position error after a {step} m reference step (PID, {cert.rate:g} Hz)")
     fig.savefig(path, dpi=110)

@@ -77,7 +77,7 @@ def _run(args):
     if args.out is not None:
         names = [path.name for path in flight_files(".", args.scenario, args.controller).values()]
         check_out(args.out, names, args.force)
-    from quadsym.outputs.flight_files import write_flight
+    from quadsym.outputs.flight_files import flight_provenance, write_flight
     from quadsym.missions.mission import simulate
     from quadsym.sim.scenario_metrics import scenario_metrics
 
@@ -88,10 +88,13 @@ def _run(args):
 
         python = simulate(design, args.scenario, args.controller, backend="python", **options)
         metrics["max_abs_diff_vs_python"] = float(np.max(np.abs(result.state - python.state)))
+    provenance = flight_provenance(design, result.config, scenario=args.scenario, controller=args.controller,
+                                   backend=args.backend, duration_s=options["duration"], noise_std_m=options["noise_std"],
+                                   drop_rate=options["drop_rate"], seed=args.seed, fault=args.fault)
     paths = {}
     if args.out is not None:
-        paths = write_staged(args.out, args.force,
-                             lambda directory: write_flight(result, directory, args.scenario, args.controller))
+        paths = write_staged(args.out, args.force, lambda directory: write_flight(
+            result, directory, args.scenario, args.controller, provenance=provenance))
     report = {
         "scenario": args.scenario,
         "controller": args.controller,
@@ -101,7 +104,7 @@ def _run(args):
         "paths": paths,
     }
     if args.json:
-        print(json.dumps(report))
+        print(json.dumps({**report, "provenance": provenance}, default=str))
     else:
         print(f"{args.scenario} with {args.controller}, design {design.name}, outer rate {options['rate']:g} Hz")
         for key, value in report.items():

@@ -254,6 +254,9 @@ def build_export(directory, cc="cc", extra_flags=(), target="all"):
         If ``make`` fails; the message holds its output.
     """
     flags = " ".join(("-O2",) + STRICT_FLAGS + tuple(extra_flags))
+    from quadsym.common.progress import status
+
+    status(f"building the export with {cc} (strict flags)")
     proc = subprocess.run(["make", "-s", "-C", str(directory), f"CC={cc}", f"CFLAGS={flags}", target],
                           capture_output=True, text=True)
     if proc.returncode != 0:

@@ -17,6 +17,7 @@ from .fit import BOUNDS, MODELS, fit_axis, frequency_response
 from .logs import read_logs
 from .segments import select_segments
 from quadsym.common.files import staging_directory
+from quadsym.common.progress import status
 
 __all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs"]
 
@@ -147,6 +148,7 @@ def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_
             used = segments
             warnings.append(f"{axis} not excited: setpoint std {max(spread):.4g} rad below {min_excitation} rad in "
                             "every segment; the parameters are not to be trusted")
+        status(f"fitting a {model} model to {axis} over {sum(len(s.t) for s in used)} samples")
         fitted = fit_axis([(s.setpoints[axis], s.angles[axis]) for s in used], dt, model)
         warnings += [f"{name} ended on its search bound {BOUNDS[name]}" + (
             ": the response is first-order like, try model first-order" if name == "zeta" else "")

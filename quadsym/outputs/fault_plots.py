@@ -37,17 +37,22 @@ def fault_plot(run, path):
     top.set_aspect("equal", adjustable="datalim")
     top.legend(fontsize=8)
     if run.name == "position_outage":
+        speed = right.twinx()  # m/s on an axis of its own, not beside metres on one scale
         right.plot(n.t, n.position[:, 2], color="0.6", lw=1.0, label="z, nominal")
         right.plot(r.t, r.position[:, 2], color="tab:red", lw=1.2, label="z, with the fault")
-        right.plot(r.t, np.linalg.norm(r.state[:, 3:5], axis=1), color="tab:blue", lw=1.0,
-                   label="horizontal speed (m/s)")
+        speed.plot(r.t, np.linalg.norm(r.state[:, 3:5], axis=1), color="tab:blue", lw=1.0,
+                   label="horizontal speed, with the fault")
+        speed.set_ylabel("horizontal speed (m/s)", color="tab:blue")
+        speed.tick_params(axis="y", colors="tab:blue")
         start = r.config.faults.position_outage[0]
         right.axvspan(start, r.t[-1], color="0.92", zorder=0, label="no position data")
         for t, _, target, why in r.transitions:
             if t >= start:
                 right.axvline(t, color="k", lw=0.6, ls=":")
                 right.text(t, right.get_ylim()[1] * 0.95, f" {target.name}", fontsize=7, rotation=90, va="top")
-        right.set_ylabel("z (m), speed (m/s)")
+        right.set_ylabel("z (m)")
+        handles = [h for ax in (right, speed) for h in ax.get_legend_handles_labels()[0]]
+        right.legend(handles, [h.get_label() for h in handles], fontsize=8, loc="center left")
     else:
         err_n = np.linalg.norm(n.position - n.desired_position, axis=1)
         err_r = np.linalg.norm(r.position - r.desired_position, axis=1)
@@ -58,8 +63,8 @@ def fault_plot(run, path):
         if gust is not None:
             right.axvspan(gust.start, gust.start + gust.duration, color="tab:orange", alpha=0.25, label="gust")
         right.set_ylabel("|position error| (m)")
+        right.legend(fontsize=8)
     right.set_xlabel("t (s)")
-    right.legend(fontsize=8)
     m = run.metrics
     fig.suptitle(f"{run.title}: Err% {m['err_percent']:.2f} (nominal {m['nominal_err_percent']:.2f})")
     path = Path(path)

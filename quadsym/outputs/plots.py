@@ -2,7 +2,7 @@
 
 from quadsym.common.docs import shared_doc
 
-__all__ = ["pole_map_plot", "outer_loop_response_plot", "flight_plots", "FIGURE_DOCS"]
+__all__ = ["pole_map_plot", "outer_loop_response_plot", "flight_plots", "attitude_plot", "rotor_plot", "FIGURE_DOCS"]
 
 #: The output file of every figure function, documented alike (``quadsym.common.docs``).
 FIGURE_DOCS = {
@@ -73,9 +73,12 @@ def outer_loop_response_plot(gains, responses, path):
 
     fig = Figure(figsize=(7, 6), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
+    # axes with equal designs draw equal curves: distinct dashes and widths keep every one visible
+    styles = {"x": dict(ls="-", lw=3.0, alpha=0.6), "y": dict(ls="-", lw=1.3), "z": dict(ls=(0, (4, 3)), lw=1.6)}
     for axis, r in responses.items():
-        top.plot(r["t"], r["error_from_offset"], label=f"{axis}")
-        bottom.plot(r["t"], r["reference_step"], label=f"{axis}: overshoot {100 * r['overshoot_m']:.0f} %")
+        style = styles.get(axis, {})
+        top.plot(r["t"], r["error_from_offset"], label=f"{axis}", **style)
+        bottom.plot(r["t"], r["reference_step"], label=f"{axis}: overshoot {100 * r['overshoot_m']:.0f} %", **style)
     top.set_ylabel("error e (m)")
     top.set_title("Guaranteed: error after a 1 m offset, integrator at -e(0)/lam", fontsize=10)
     bottom.axhline(1.0, color="0.5", lw=0.8, ls="--")
@@ -142,3 +145,79 @@ def flight_plots(result, title, path_3d, path_xyz):
     axes[-1].set_xlabel("t (s)")
     fig.savefig(Path(path_xyz), dpi=110)
     return [Path(path_3d), Path(path_xyz)]
+
+
+@shared_doc(**FIGURE_DOCS)
+def attitude_plot(result, title, path):
+    """Roll, pitch and yaw commanded (the outer law's output) against flown, with the tilt limit.
+
+    A flight whose vehicle tilts beyond its command (the inner loop or the plant not
+    keeping up) shows here and nowhere else.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The flight: times, Euler angles, commands, its loop's tilt limit.
+    title : str
+        Figure title.
+    {{path}}
+
+    {{Returns: written}}
+    """
+    import math
+    from pathlib import Path
+
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7, 6.5), layout="constrained")
+    axes = fig.subplots(3, 1, sharex=True)
+    limit = getattr(result.config, "tilt_limit", None)
+    for k, (axis, name) in enumerate(zip(axes, ("roll phi", "pitch theta", "yaw psi"))):
+        axis.plot(result.t, np.degrees(result.command[:, k]), "k--", lw=1.0, label="commanded")
+        axis.plot(result.t, np.degrees(result.state[:, 6 + k]), color="tab:red", lw=1.2, label="flown")
+        if limit is not None and k < 2 and math.isfinite(limit):
+            for sign in (1, -1):
+                axis.axhline(sign * math.degrees(limit), color="tab:orange", lw=0.8, ls=":")
+        axis.set_ylabel(f"{name} (deg)")
+        axis.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("t (s)")
+    fig.suptitle(f"{title}: attitude (dotted: tilt limit)")
+    fig.savefig(Path(path), dpi=110)
+    return Path(path)
+
+
+@shared_doc(**FIGURE_DOCS)
+def rotor_plot(result, title, path, max_speed=None):
+    """The four rotor speeds against time, with the vehicle's maximum.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The flight (rotor speeds are state columns 12-15, rad/s).
+    title : str
+        Figure title.
+    {{path}}
+    max_speed : float, optional
+        The vehicle's maximum rotor speed (rad/s), drawn as a line.
+
+    {{Returns: written}}
+    """
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7, 3.6), layout="constrained")
+    axis = fig.subplots()
+    for k, style in enumerate(("-", "--", "-.", ":")):
+        axis.plot(result.t, result.state[:, 12 + k], ls=style, lw=1.1, label=f"rotor {k + 1}")
+    if max_speed is not None:
+        axis.axhline(max_speed, color="k", lw=0.8, label="maximum")
+    axis.set_xlabel("t (s)")
+    axis.set_ylabel("rotor speed (rad/s)")
+    axis.grid(True, alpha=0.3)
+    axis.legend(fontsize=8, ncols=5, loc="lower center")
+    axis.set_title(f"{title}: rotor speeds")
+    fig.savefig(Path(path), dpi=110)
+    return Path(path)

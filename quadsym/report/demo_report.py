@@ -37,6 +37,7 @@ def write_report(gains, out):
     lines = [
         f"# quadsym demo: design `{gains.design.name}`",
         "",
+        *_summary(gains, out),
         "## Gains",
         "",
         "```",
@@ -78,6 +79,46 @@ def write_report(gains, out):
     path = out / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _summary(gains, out):
+    """One screen at the top: what was checked and how it came out, each line linking to its section."""
+    x = gains.axes["x"]
+    lines = ["## Summary", "",
+             f"- **Gains (x)**: P = {x.p:.4g}, I = {x.i:.4g}, D = {x.d:.4g}; closed-loop roots where the design puts "
+             f"them (s = -{x.lam:.3g} and -{x.damping_ratio * x.natural_frequency:.3g} ± "
+             f"{x.natural_frequency * (1 - x.damping_ratio**2) ** 0.5:.3g}j). [Gains](#gains)"]
+    cert = out / "certificate" / "certificate.json"
+    if cert.exists():
+        c = json.loads(cert.read_text())
+        failed = [k["name"] for k in c["claims"] if not k["passed"]]
+        lines.append(f"- **Certificate**: {'PASS' if c['passed'] else 'FAIL'}, {len(c['claims']) - len(failed)} of "
+                     f"{len(c['claims'])} claims hold. [Verification certificate](#verification-certificate)")
+    paper = out / "paper" / "experiments.json"
+    if paper.exists():
+        rows = {(r["scenario"], r["law"]): r for r in json.loads(paper.read_text())}
+        if ("figure8", "pid") in rows and ("figure8", "backstepping") in rows:
+            lines.append(f"- **Section 8, figure-8 Err%**: PID {rows[('figure8', 'pid')]['err_percent']:.2f}, "
+                         f"backstepping {rows[('figure8', 'backstepping')]['err_percent']:.2f} "
+                         f"(paper, flown: {rows[('figure8', 'pid')]['paper_err_percent']}). "
+                         "[Section 8 in simulation](#section-8-in-simulation)")
+    sil = out / "controller" / "sil_figure8.csv"
+    if sil.exists():
+        lines.append("- **C export**: compiled with the strict flags and flown in the loop. "
+                     "[Exported C controller](#exported-c-controller)")
+    faults = out / "faults" / "faults.json"
+    if faults.exists():
+        cases = json.loads(faults.read_text())
+        held = sum(c["passed"] for c in cases.values())
+        lines.append(f"- **Faults**: {held} of {len(cases)} promises hold. [Faults](#faults)")
+    errata = out / "ERRATA.md"
+    if errata.exists():
+        import re
+
+        count = len(re.findall(r"^## \d+\.", errata.read_text(), flags=re.M))
+        lines.append(f"- **Errata**: {count} places where the paper's printed equations are wrong, each derived "
+                     "and tested ([ERRATA.md](ERRATA.md)).")
+    return lines + [""]
 
 
 def _export_section(gains, out):
