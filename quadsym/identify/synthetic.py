@@ -238,7 +238,7 @@ def write_ulog(log, path):
     log : FlightLog
         The log (both axes).
     path : str or path
-        File to write.
+        The ``.ulg`` file to write.
 
     Returns
     -------
