@@ -52,6 +52,9 @@ class SimulationResult:
         The flight-mode machine's history.
     integrator : (n, 3) array
         The outer law's integrator (rho or sigma) at each sample.
+    failures : list of Failure
+        What :func:`quadsym.sim.failures.detect_failures` found in the flight
+        (tilt, flip, ground strike, fly-away, rotor saturation); empty if none.
     """
 
     t: np.ndarray
@@ -64,6 +67,12 @@ class SimulationResult:
     wall_time_s: float
     transitions: list = field(default_factory=list)
     integrator: np.ndarray = None
+    failures: list = field(default_factory=list)
+
+    @property
+    def failed(self):
+        """True when the flight failed (:attr:`failures` is not empty)."""
+        return bool(self.failures)
 
     @property
     def position(self):
@@ -247,11 +256,17 @@ class _FlightLog:
         first[0, 0:3] = mission.x0[0:3]
         reference = np.vstack([first, np.asarray(self.ref)])
         command = np.vstack([np.asarray(self.cmd), np.asarray(self.cmd[-1]).reshape(1, -1)])
+        from quadsym.sim.failures import detect_failures
+
+        t, state, mode = np.asarray(self.t), np.asarray(self.x), [self.mode[0]] + self.mode
+        cfg = mission.cfg
+        failures = detect_failures(t, state, reference, mode, cfg.tilt_limit, cfg.plant_vehicle.max_rotor_speed,
+                                   mission.period)
         return SimulationResult(
-            t=np.asarray(self.t), state=np.asarray(self.x), reference=reference, command=command,
-            mode=[self.mode[0]] + self.mode, track_window=(mission.track_start, min(mission.end, mission.duration)),
-            config=mission.cfg, wall_time_s=self.wall, transitions=list(mission.fsm.history),
-            integrator=np.asarray(self.integrator),
+            t=t, state=state, reference=reference, command=command,
+            mode=mode, track_window=(mission.track_start, min(mission.end, mission.duration)),
+            config=cfg, wall_time_s=self.wall, transitions=list(mission.fsm.history),
+            integrator=np.asarray(self.integrator), failures=failures,
         )
 
 
