@@ -294,11 +294,28 @@ def outer_law(cfg, measured, ref, integ, params=None):
         hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
         phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
         theta_d = ca.fmin(ca.fmax(theta_d, -limit), limit)
+    # altitude before horizontal demand: the thrust that keeps the vertical force the law asked for at the
+    # (clipped) attitude, mu = f_z / (cos phi_d cos theta_d); then the thrust limits
+    mu_d = out["mu_d"]
+    tilted = ca.cos(phi_d) * ca.cos(theta_d)
+    if cfg.controller == "backstepping":
+        # where no angle is clipped this is |F_d| of (19) itself; a clipped angle would otherwise turn the
+        # horizontal demand the tilt cannot realise into a climb (|F_d| > f_z / (cos phi cos theta))
+        fz = ca.fmax(out["F_d"][2], q["fz_min"])
+        unclipped = ca.logic_and(out["phi_d"] == phi_d, out["theta_d"] == theta_d)
+        mu = ca.if_else(unclipped, mu_d, fz / tilted)
+    else:
+        # DEPARTURE from (24): the PID's thrust is tilt-compensated, mu_d = m (g + a_z) / (cos phi_d cos theta_d).
+        # (24) sets mu_d = m (g + a_z) from the small-angle (22)-(23), where cos phi cos theta = 1; at a tilt
+        # the vertical component of the thrust is mu cos phi cos theta (the (3,3) entry of R^T in (6)), so the
+        # vertical acceleration the PID asks for, a_z = mu cos phi cos theta / m - g, needs
+        # mu = m (g + a_z) / (cos phi cos theta). Without it z sags by m g (1 - cos phi cos theta) at every tilt.
+        # The symbolic PID = backstepping derivation keeps (24) (quadsym.laws.pid, derivations/pid.py).
+        mu = mu_d / tilted
     # thrust limits: at least a tenth of hover thrust (f_z <= 0 never reaches the mixer), at most
     # what the rotors give; the altitude integrator holds while the thrust is clipped
-    mu_d = out["mu_d"]
-    clipped = ca.fmin(ca.fmax(mu_d, q["thrust_min"]), q["thrust_max"])
-    hold = ca.vertcat(hold[0], hold[1], hold[2] * (clipped == mu_d))
+    clipped = ca.fmin(ca.fmax(mu, q["thrust_min"]), q["thrust_max"])
+    hold = ca.vertcat(hold[0], hold[1], hold[2] * (clipped == mu))
     w_d_dot = out["w_d_dot"] + (clipped - mu_d) / q["m"]
     cmd = ca.vertcat(phi_d, theta_d, 0, clipped, w_d_dot)
     return cmd, rate_of_integral, hold

@@ -1,0 +1,86 @@
+"""Issue #11: the law as flown never flies the vehicle away or into the ground.
+
+Saturation that keeps the vehicle up, failure detection, ground handling, the jump estimate,
+anti-windup and setpoint checks, each shown on the flights the issue measured.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from quadsym import preset
+from quadsym.missions.mission import simulate
+from quadsym.sim.failures import detect_failures
+from quadsym.sim.plant import hover_state
+
+
+def _crazyflie(wn, zeta=0.75):
+    return preset("crazyflie").with_overrides(wn=(wn,) * 3, zeta=(zeta,) * 3)
+
+
+@pytest.mark.parametrize("wn", [3.0, 4.0, 5.0])
+def test_backstepping_goal_step_does_not_climb_away_or_tumble(wn):
+    """The crazyflie's waypoints step at wn 3-5: before, |F_d| climbed (z to 0.92 m) or tumbled (tilt 38-2800 rad)."""
+    result = simulate(_crazyflie(wn), "waypoints", "backstepping")
+    kinds = {f.kind for f in result.failures}
+    assert not kinds & {"flip", "fly_away", "rotor_saturation"}, result.failures
+    track = (result.t >= result.track_window[0]) & (result.t <= result.track_window[1])
+    # altitude priority: the goal points are at 0.75 m; a step may not turn into a climb or a sag
+    assert np.all(np.abs(result.position[track, 2] - 0.75) < 0.1)
+    assert np.max(np.abs(result.state[:, 6:8])) < math.pi / 2
+
+
+def test_tilt_clip_keeps_the_vertical_force():
+    """After the tilt clip the thrust is f_z / (cos phi cos theta): the vertical force asked for, not |F_d|."""
+    import casadi as ca
+
+    from quadsym.sim.closed_loop import LoopConfig, outer_law, outer_parameters
+
+    design = preset("crazyflie")
+    v = design.vehicle
+    for controller in ("backstepping", "pid"):
+        cfg = LoopConfig(design, controller)
+        measured = ca.DM([0, 0, 0.75, 0, 0, 0])
+        ref = ca.DM([10.0, -8.0, 0.75, 0, 0, 0, 0, 0, 0])  # a large step: both angles clip
+        integ = ca.DM.zeros(3)
+        cmd, _, hold = outer_law(cfg, measured, ref, integ)
+        cmd = np.array(cmd).ravel()
+        limit = outer_parameters(cfg)["tilt"]
+        assert abs(cmd[0]) == pytest.approx(limit) and abs(cmd[1]) == pytest.approx(limit)
+        vertical = cmd[3] * math.cos(cmd[0]) * math.cos(cmd[1])
+        assert vertical == pytest.approx(v.mass * v.gravity, rel=1e-12), controller  # e_z = 0: hover force
+
+
+def test_detector_on_a_synthetic_flip_and_strike():
+    """Independent arrays: a vehicle that rolls over and drops is reported with the kinds and times."""
+    v = preset("crazyflie").vehicle
+    t = np.arange(0.0, 3.0, 0.01)
+    state = np.tile(hover_state(v, (0.0, 0.0, 1.0)), (len(t), 1))
+    reference = np.zeros((len(t), 9))
+    reference[:, 2] = 1.0
+    roll = t >= 1.0
+    state[roll, 6] = 2.0 * (t[roll] - 1.0)          # rolls at 2 rad/s from t = 1 s
+    fall = t >= 2.0
+    state[fall, 2] = 1.0 - 3.0 * (t[fall] - 2.0)     # falls at 3 m/s from t = 2 s
+    state[fall, 5] = -3.0
+    failures = {f.kind: f for f in detect_failures(t, state, reference, None, math.pi / 6, v.max_rotor_speed)}
+    assert failures["tilt"].t == pytest.approx(1.0 + (math.pi / 6 + 0.15) / 2, abs=0.011)
+    assert failures["flip"].t == pytest.approx(1.0 + (math.pi / 2) / 2, abs=0.011)
+    assert failures["ground_strike"].t == pytest.approx(2.34, abs=0.011)
+    assert failures["ground_strike"].value == pytest.approx(3.0)
+    assert failures["fly_away"].t == pytest.approx(2.34, abs=0.011)  # |e| > 1 m once z < 0
+    assert "rotor_saturation" not in failures
+
+
+def test_detector_rotor_saturation_needs_the_stated_time():
+    v = preset("crazyflie").vehicle
+    t = np.arange(0.0, 3.0, 0.01)
+    state = np.tile(hover_state(v, (0.0, 0.0, 1.0)), (len(t), 1))
+    reference = np.zeros((len(t), 9))
+    reference[:, 2] = 1.0
+    state[(t >= 0.5) & (t < 1.4), 12] = v.max_rotor_speed  # 0.9 s at the limit: allowed
+    assert detect_failures(t, state, reference, None, math.pi / 6, v.max_rotor_speed) == []
+    state[(t >= 1.5) & (t < 2.7), 13] = 0.0  # 1.2 s at zero: not
+    (found,) = detect_failures(t, state, reference, None, math.pi / 6, v.max_rotor_speed)
+    assert found.kind == "rotor_saturation" and found.t == pytest.approx(2.51, abs=0.011)
