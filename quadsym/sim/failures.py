@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["TILT_MARGIN", "GROUND_STRIKE_SPEED", "FLY_AWAY_MARGIN", "SATURATION_TIME", "Failure",
-           "detect_failures"]
+           "detect_failures", "touchdowns"]
 
 #: How far beyond the tilt limit the attitude may go before the flight fails (rad, about 8.6 degrees).
 TILT_MARGIN = 0.15
@@ -108,6 +108,37 @@ def _run_lengths(t, flag):
     return out
 
 
+def _touchdown_mask(state):
+    """Samples where z reaches 0 from above, and the downward speed there (m/s; 0 elsewhere)."""
+    z, vz = state[:, 2], state[:, 5]
+    touch = np.zeros(len(z), dtype=bool)
+    touch[1:] = (z[1:] <= 0.0) & (z[:-1] > 0.0)
+    speed = np.zeros(len(z))
+    # the plant stops a downward speed on the ground: the speed is that of the sample before, or the
+    # faster of the two if the vehicle met the ground within a period of this one
+    speed[1:] = np.where(touch[1:], np.fmax(-vz[1:], -vz[:-1]), 0.0)
+    return touch, speed
+
+
+def touchdowns(t, state):
+    """Every time the vehicle meets the ground (z reaches 0 from above), with its downward speed.
+
+    Parameters
+    ----------
+    t : (n,) array
+        Sample times (s).
+    state : (n, 16) array
+        Plant state; z is column 2, its rate column 5.
+
+    Returns
+    -------
+    list of (float, float)
+        ``(t, speed)``: when (s) and how fast, downward (m/s).
+    """
+    touch, speed = _touchdown_mask(np.asarray(state, dtype=float))
+    return [(float(t[k]), float(speed[k])) for k in np.nonzero(touch)[0]]
+
+
 def detect_failures(t, state, reference, mode, tilt_limit, max_rotor_speed, period=None):
     """The failures of one flight.
 
@@ -158,12 +189,7 @@ def detect_failures(t, state, reference, mode, tilt_limit, max_rotor_speed, peri
     upright = np.where(np.isfinite(upright), upright, -1.0)
     found.append(_first(t, upright <= 0.0, -upright, 0.0, "flip"))
 
-    z, vz = state[:, 2], state[:, 5]
-    touch = np.zeros(n, dtype=bool)
-    touch[1:] = (z[1:] <= 0.0) & (z[:-1] > 0.0)
-    speed = np.where(touch, -vz, 0.0)
-    # the vertical speed at the crossing: the faster of the samples on either side
-    speed[1:] = np.where(touch[1:], np.fmax(-vz[1:], -vz[:-1]), 0.0)
+    touch, speed = _touchdown_mask(state)
     strike = touch & ~emergency & (speed > GROUND_STRIKE_SPEED)
     found.append(_first(t, strike, speed, GROUND_STRIKE_SPEED, "ground_strike"))
 

@@ -7,9 +7,13 @@ rotor-speed commands. Thrust t Omega^2 and drag torque d Omega^2 per rotor
 and (5). Rotor commands are saturated to [0, Omega_max]; with a motor time
 constant the speeds follow with a first-order lag, without one they jump.
 
-A ground (z = 0) holds the vehicle when it is down: a stiff spring-damper
-on z < 0 with friction on the horizontal velocity and rates, so that IDLE,
-take-off and landing can be simulated. It never acts above the ground.
+A ground (z = 0) holds the vehicle when it is down, so that IDLE, take-off
+and landing can be simulated: on z <= 0 a spring-damper with friction on the
+horizontal velocity and rates acts inside the step, and after each step the
+contact is made inelastic and impenetrable: z below 0 is set to 0 and a
+downward velocity to 0 (the vehicle never sinks into the ground, and a
+touchdown at speed v is the last sample with v before it). It never acts
+above the ground.
 
 Integration is fixed-step RK4, built symbolically so it can be code-generated.
 """
@@ -102,7 +106,7 @@ def plant_rhs(ops, x, omega, vehicle, force=None):
     # ground: acts only below z = 0
     k = (2 * math.pi * _GROUND_HZ) ** 2
     c = 2 * _GROUND_DAMPING * 2 * math.pi * _GROUND_HZ
-    below = ops.if_else(x[2] < 0, 1, 0)
+    below = ops.if_else(x[2] <= 0, 1, 0)
     normal = below * ops.fmax(-k * x[2] - c * xi_dot[2], 0)  # per unit mass (m/s^2)
     acc = acc + ops.column([-c * below * xi_dot[0], -c * below * xi_dot[1], normal])
     w_dot = w_dot - ops.column([c * below * w[k_] for k_ in range(3)])
@@ -138,6 +142,9 @@ def _plant_step(vehicle, dt, motor_lag, rotor_efficiency, external_force):
     k3 = f(x0 + dt / 2 * k2)
     k4 = f(x0 + dt * k3)
     x1 = x0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    # inelastic, impenetrable ground: no z below 0, no downward speed on it
+    down = x1[2] <= 0
+    x1 = ca.vertcat(x1[0:2], ca.fmax(x1[2], 0), x1[3:5], ca.if_else(down, ca.fmax(x1[5], 0), x1[5]), x1[6:])
     if external_force:
         return ca.Function("quadsym_plant_step", [x, cmd, force], [x1], ["x", "omega_cmd", "force"], ["x_next"],
                            {"cse": True})

@@ -21,6 +21,14 @@ def _goal_overshoot(result, trajectory):
     return worst
 
 
+def _landing_speed(result):
+    """Downward speed (m/s) at which the vehicle met the ground after flying, None if it did not land."""
+    from quadsym.sim.failures import touchdowns
+
+    after = [speed for t, speed in touchdowns(result.t, result.state) if t > result.track_window[0] and speed > 0]
+    return after[0] if after else None
+
+
 def scenario_metrics(result, scenario):
     """Metrics of one flight over its PATH_TRACK window.
 
@@ -40,7 +48,9 @@ def scenario_metrics(result, scenario):
         None for continuous paths, where it is not defined),
         ``cross_track_max_m`` (square: the largest distance from the square's
         edges after the first goal is reached, Fig. 13), ``max_tilt_rad``
-        (whole flight), ``window_s``.
+        (whole flight; the vehicle's attitude), ``touchdown_speed_m_s`` (the
+        downward speed at which it met the ground after PATH_TRACK began;
+        None if it did not land), ``window_s``.
     """
     from quadsym.sim.trajectories import GoalPoints, scenario_trajectory
 
@@ -61,6 +71,7 @@ def scenario_metrics(result, scenario):
         "max_error_m": float(errors.max()),
         "overshoot_m": _goal_overshoot(result, trajectory) if isinstance(trajectory, GoalPoints) else None,
         "max_tilt_rad": float(np.max(np.abs(result.state[:, 6:8]))),
+        "touchdown_speed_m_s": _landing_speed(result),
         "window_s": [float(window[0]), float(window[1])],
     }
     if scenario == "square":
