@@ -8,7 +8,9 @@ import pytest
 from quadsym.common.errors import ParameterError
 from quadsym.sim.fsm import Command, FlightMode, FlightModeMachine, FsmConfig, Setpoint
 
-CFG = FsmConfig()
+#: The machine with the ramps as first written (the speed jumps; motors off at 0.1 m): their closed forms are
+#: tested here, the default smooth ramps below (test_default_ramps_*).
+CFG = FsmConfig(ramp_acceleration=math.inf, landed_altitude=0.1)
 START = (0.25, -0.5, 0.0)         # where the vehicle sits before take-off (m)
 HOVER_Z = CFG.hover_point[2]
 ZERO = (0.0, 0.0, 0.0)
@@ -171,7 +173,7 @@ def test_takeoff_ramp_closed_form():
 
 
 def test_takeoff_ramp_starts_at_takeoff_height():
-    m = FlightModeMachine()
+    m = FlightModeMachine(CFG)
     lifted = (0.0, 1.0, 0.05)
     m.command(Command.TAKEOFF, 2.0, lifted)
     assert _approx(m.setpoint(2.0).position, lifted)
@@ -188,7 +190,9 @@ def test_altitude_reached_switches_to_hover_point():
 
 def test_altitude_reached_from_overshoot():
     m = _takeoff()
-    assert m.update(2.0, (0.25, -0.5, HOVER_Z + 0.8 * CFG.altitude_tolerance), True) is FlightMode.HOVER
+    above = (0.25, -0.5, HOVER_Z + 0.8 * CFG.altitude_tolerance)
+    assert m.update(2.0, above, True) is FlightMode.TAKEOFF  # the ramp is still climbing: no reference jump
+    assert m.update(2.6, above, True) is FlightMode.HOVER
 
 
 def test_hover_point_is_configurable():
@@ -196,8 +200,10 @@ def test_hover_point_is_configurable():
     m = FlightModeMachine(cfg)
     m.command(Command.TAKEOFF, 0.0, START)
     assert m.update(1.0, (0.0, 0.0, 1.0), True) is FlightMode.TAKEOFF
-    assert m.update(2.0, (0.0, 0.0, 1.49), True) is FlightMode.HOVER
-    assert m.setpoint(2.0).position == (1.0, -1.0, 1.5)
+    # the default ramp: 0.5 s up to 0.5 m/s, 2.5 s at it, 0.5 s down to the hover height (1.5 m in all)
+    assert m.update(3.4, (0.0, 0.0, 1.49), True) is FlightMode.TAKEOFF
+    assert m.update(3.5, (0.0, 0.0, 1.49), True) is FlightMode.HOVER
+    assert m.setpoint(3.5).position == (1.0, -1.0, 1.5)
 
 
 # ---- PATH_TRACK -------------------------------------------------------------------------------------
@@ -423,10 +429,56 @@ def test_history_of_a_whole_flight():
     assert m.mode is F.IDLE
 
 
+# ---- the default ramps ----------------------------------------------------------------------------
+def _closed_form_trapezoid(t, distance, speed, accel):
+    """Distance of a trapezoidal speed profile (rest to rest) by its three phases, written out."""
+    t1 = speed / accel
+    t2 = distance / speed  # end of the cruise (the ramps add t1/2 before and after it)
+    if t < t1:
+        return accel * t**2 / 2
+    if t < t2:
+        return speed * t1 / 2 + speed * (t - t1)
+    if t < t2 + t1:
+        return distance - accel * (t2 + t1 - t) ** 2 / 2
+    return distance
+
+
+def test_default_ramps_take_off_smoothly_and_land_at_the_descent_rate():
+    cfg = FsmConfig()
+    m = FlightModeMachine(cfg)
+    m.command(Command.TAKEOFF, 0.0, START)
+    for t in np.linspace(0.0, 3.0, 61):
+        sp = m.setpoint(t)
+        want = _closed_form_trapezoid(t, HOVER_Z, cfg.climb_rate, cfg.ramp_acceleration)
+        assert sp.position[2] == pytest.approx(want, abs=1e-12)
+        assert abs(sp.velocity[2]) <= cfg.climb_rate + 1e-12 and abs(sp.acceleration[2]) <= cfg.ramp_acceleration
+    assert m.update(1.0, (0.0, 0.0, HOVER_Z), True) is FlightMode.TAKEOFF  # ramp not over (it is at 2 s)
+    assert m.update(2.0, (0.0, 0.0, HOVER_Z), True) is FlightMode.HOVER
+    m.command(Command.SAFE_LAND, 3.0, (0.0, 0.0, 0.6))
+    t_up = cfg.descent_rate / cfg.ramp_acceleration
+    assert m.setpoint(3.0 + t_up / 2).position[2] == pytest.approx(0.6 - cfg.ramp_acceleration * t_up**2 / 8)
+    late = 3.0 + t_up + 1.0
+    sp = m.setpoint(late)
+    assert sp.velocity[2] == -cfg.descent_rate and sp.acceleration[2] == 0.0
+    assert sp.position[2] == pytest.approx(0.6 - cfg.descent_rate * (late - 3.0 - t_up / 2))
+    ground = 3.0 + t_up / 2 + 0.6 / cfg.descent_rate  # arrives at full speed: no slowing down above the ground
+    assert m.setpoint(ground - 1e-6).velocity[2] == -cfg.descent_rate
+    assert m.setpoint(ground + 1e-6) == Setpoint((0.0, 0.0, 0.0), ZERO, ZERO, True, FlightMode.LAND_SAFE)
+    assert m.update(ground, (0.0, 0.0, 0.02), True) is FlightMode.LAND_SAFE  # motors stay on until touchdown
+    assert m.update(ground + 0.1, (0.0, 0.0, 0.0), True) is FlightMode.IDLE
+
+
+def test_ramp_acceleration_is_checked():
+    with pytest.raises(ValueError, match="ramp_acceleration"):
+        FsmConfig(ramp_acceleration=0.0)
+    assert FsmConfig(ramp_acceleration=math.inf).ramp_acceleration == math.inf
+
+
 # ---- FsmConfig --------------------------------------------------------------------------------------
 def test_config_defaults_follow_the_paper():
-    assert CFG == FsmConfig(hover_point=(0.0, 0.0, 0.75), altitude_tolerance=0.05, climb_rate=0.5, descent_rate=0.3,
-                            landed_altitude=0.1, position_timeout=0.5, land_timeout=2.0)
+    assert FsmConfig() == FsmConfig(hover_point=(0.0, 0.0, 0.75), altitude_tolerance=0.05, climb_rate=0.5,
+                                    descent_rate=0.3, landed_altitude=0.01, position_timeout=0.5, land_timeout=2.0,
+                                    ramp_acceleration=1.0)
     assert isinstance(CFG.hover_point, tuple)
 
 
@@ -442,7 +494,7 @@ def test_config_rejects_bad_numbers(field, value):
 
 
 @pytest.mark.parametrize("hover_point", [(0.0, 0.0), (0.0, 0.0, 0.75, 1.0), (math.nan, 0.0, 0.75),
-                                         (0.0, math.inf, 0.75), ("0", 0.0, 0.75), 0.75, None, (0.0, 0.0, 0.1),
+                                         (0.0, math.inf, 0.75), ("0", 0.0, 0.75), 0.75, None, (0.0, 0.0, 0.01),
                                          (0.0, 0.0, -1.0)])
 def test_config_rejects_bad_hover_point(hover_point):
     with pytest.raises(ValueError, match="hover_point") as info:

@@ -124,6 +124,37 @@ def _trajectory_vector(name, value, unit):
     return _vector3(name, flat.tolist(), unit)
 
 
+def _ramp(elapsed, distance, speed, accel, stop):
+    """Distance covered, speed and acceleration (m, m/s, m/s^2) of a ramp ``elapsed`` s after it began.
+
+    The speed rises to ``speed`` at ``accel`` (at once if ``accel`` is inf); with ``stop`` it falls at
+    ``accel`` to reach 0 at ``distance`` (a triangle if the distance is too short to reach ``speed``),
+    without it the ramp arrives at ``distance`` at full speed. After ``distance``: held, speed 0.
+    """
+    if accel == math.inf:
+        covered = speed * elapsed
+        return (covered, speed, 0.0) if covered < distance else (distance, 0.0, 0.0)
+    top = speed
+    if stop and distance < speed * speed / accel:
+        top = math.sqrt(accel * distance)  # triangle
+    t_up = top / accel
+    if elapsed < t_up:
+        covered = 0.5 * accel * elapsed**2
+        if covered < distance:
+            return covered, accel * elapsed, accel
+        return distance, 0.0, 0.0
+    up = 0.5 * accel * t_up**2
+    down = 0.5 * top * t_up if stop else 0.0
+    t_cruise = max(distance - up - down, 0.0) / top
+    if elapsed < t_up + t_cruise:
+        return up + top * (elapsed - t_up), top, 0.0
+    if stop:
+        late = elapsed - t_up - t_cruise
+        if late < t_up:
+            return distance - 0.5 * accel * (t_up - late) ** 2, top - accel * late, -accel
+    return distance, 0.0, 0.0
+
+
 def _time(t):
     """Return the time ``t`` (s) as a float if finite, else raise ParameterError."""
     return _finite("t", t, "s")
@@ -146,6 +177,17 @@ class FsmConfig:
         Speed of the safe-landing reference ramp (m/s).
     landed_altitude : float
         The vehicle counts as on the ground when ``z <= landed_altitude`` (m).
+        1 cm: the motors stop once the vehicle has touched down (cutting them
+        higher drops it: from 0.1 m it meets the ground at 1.4 m/s).
+    ramp_acceleration : float
+        Acceleration of the take-off and landing ramps (m/s^2, or ``math.inf``
+        for the ramps as first written: the speed jumps to the climb or descent
+        rate). The take-off reference speeds up to ``climb_rate`` at this
+        acceleration and slows down at it to stop at the hover height; the
+        landing reference speeds up to ``descent_rate`` and keeps it down to
+        the ground, so that the vehicle touches down at the descent rate. A
+        speed step asks a loop with an integrator for a ramp it can only
+        follow with a lag, which its integrator then overshoots.
     position_timeout : float
         Longest gap between fresh position measurements tolerated while flying
         before hovering at the last estimate (s).
@@ -164,15 +206,20 @@ class FsmConfig:
     altitude_tolerance: float = 0.05
     climb_rate: float = 0.5
     descent_rate: float = 0.3
-    landed_altitude: float = 0.1
+    landed_altitude: float = 0.01
     position_timeout: float = 0.5
     land_timeout: float = 2.0
+    ramp_acceleration: float = 1.0
 
     def __post_init__(self):
         units = dict(altitude_tolerance="m", climb_rate="m/s", descent_rate="m/s", landed_altitude="m",
                      position_timeout="s", land_timeout="s")
         for name, unit in units.items():
             object.__setattr__(self, name, _positive(name, getattr(self, name), unit))
+        accel = self.ramp_acceleration
+        if accel != math.inf:
+            accel = _positive("ramp_acceleration", accel, "m/s^2, or math.inf")
+        object.__setattr__(self, "ramp_acceleration", accel)
         hover = _vector3("hover_point", self.hover_point, "m")
         if hover[2] <= self.landed_altitude:
             raise ParameterError("hover_point", self.hover_point,
@@ -330,7 +377,8 @@ class FlightModeMachine:
         than ``position_timeout`` has passed since the last fresh measurement.
         Fresh data ends the data-loss state (the machine keeps hovering where
         it is). Then: TAKEOFF -> HOVER at ``hover_point`` when
-        ``|z - z_hover| < altitude_tolerance`` ("altitude reached");
+        ``|z - z_hover| < altitude_tolerance`` and the take-off ramp has
+        reached the hover height ("altitude reached");
         PATH_TRACK -> HOVER at the trajectory's end point once its finite
         duration is over ("path finished"); LAND_SAFE and LAND_EMERGENCY ->
         IDLE when ``z <= landed_altitude`` ("landed").
@@ -355,7 +403,9 @@ class FlightModeMachine:
 
         z = position[2]
         if self.mode is FlightMode.TAKEOFF:
-            if abs(z - cfg.hover_point[2]) < cfg.altitude_tolerance:
+            # and the ramp is over: switching while it still moves would make the reference jump
+            ramp_over = self.setpoint(t).position[2] == cfg.hover_point[2]
+            if abs(z - cfg.hover_point[2]) < cfg.altitude_tolerance and ramp_over:
                 self._switch(t, FlightMode.HOVER, "altitude reached", hover_point=cfg.hover_point)
         elif self.mode is FlightMode.PATH_TRACK:
             duration = self.trajectory.duration
@@ -380,14 +430,15 @@ class FlightModeMachine:
         Setpoint
             IDLE, LAND_EMERGENCY: motors off at the last known position.
             TAKEOFF: x, y of the take-off position, z ramping from the
-            take-off z at ``climb_rate`` (velocity ``(0, 0, climb_rate)``)
-            until the hover height, then held there (zero velocity).
+            take-off z, speeding up to ``climb_rate`` and slowing down at
+            ``ramp_acceleration`` to stop at the hover height, then held there.
             HOVER: the hover point, zero velocity. PATH_TRACK:
             ``trajectory.evaluate(t - t_track_start)``, the elapsed time
             clamped to ``[0, duration]``. LAND_SAFE: x, y where landing began,
-            z ramping down at ``descent_rate`` from the z where landing began
-            to 0 (velocity ``(0, 0, -descent_rate)`` while descending), motors
-            on. Accelerations are zero except in PATH_TRACK.
+            z ramping down from the z where landing began, speeding up to
+            ``descent_rate`` at ``ramp_acceleration`` and keeping it to 0,
+            then held at 0, motors on. Accelerations are those of the ramps
+            and of the trajectory in PATH_TRACK, zero otherwise.
         """
         t = _time(t)
         mode, cfg = self.mode, self.config
@@ -399,16 +450,18 @@ class FlightModeMachine:
         x, y, z0 = self._anchor
         if mode is FlightMode.TAKEOFF:
             gap = cfg.hover_point[2] - z0
-            climbed = cfg.climb_rate * elapsed
+            climbed, speed, accel = _ramp(elapsed, abs(gap), cfg.climb_rate, cfg.ramp_acceleration, stop=True)
             if climbed < abs(gap):
                 direction = math.copysign(1.0, gap)
-                return Setpoint((x, y, z0 + direction * climbed), (0.0, 0.0, direction * cfg.climb_rate), _ZERO,
-                                True, mode)
+                return Setpoint((x, y, z0 + direction * climbed), (0.0, 0.0, direction * speed),
+                                (0.0, 0.0, direction * accel), True, mode)
             return Setpoint((x, y, cfg.hover_point[2]), _ZERO, _ZERO, True, mode)
         if mode is FlightMode.LAND_SAFE:
-            z = z0 - cfg.descent_rate * elapsed
+            descended, speed, accel = _ramp(elapsed, max(z0, 0.0), cfg.descent_rate, cfg.ramp_acceleration,
+                                            stop=False)
+            z = z0 - descended
             if z > 0.0:
-                return Setpoint((x, y, z), (0.0, 0.0, -cfg.descent_rate), _ZERO, True, mode)
+                return Setpoint((x, y, z), (0.0, 0.0, -speed), (0.0, 0.0, -accel), True, mode)
             return Setpoint((x, y, 0.0), _ZERO, _ZERO, True, mode)
         # PATH_TRACK
         pos, vel, acc = self.trajectory.evaluate(min(elapsed, self.trajectory.duration))
