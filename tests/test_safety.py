@@ -84,3 +84,47 @@ def test_detector_rotor_saturation_needs_the_stated_time():
     state[(t >= 1.5) & (t < 2.7), 13] = 0.0  # 1.2 s at zero: not
     (found,) = detect_failures(t, state, reference, None, math.pi / 6, v.max_rotor_speed)
     assert found.kind == "rotor_saturation" and found.t == pytest.approx(2.51, abs=0.011)
+
+
+@pytest.mark.parametrize("vehicle", ["ardrone2", "crazyflie"])
+@pytest.mark.parametrize("controller", ["pid", "backstepping"])
+def test_take_off_and_landing(vehicle, controller):
+    """Take-off peak <= 1.05 x the hover height (was 0.946 m, +26 %), never below the ground (was -0.021 m),
+    landing at the commanded 0.3 m/s within 10 % (was 0.38 m/s, then a 1.1-1.4 m/s drop from 0.1 m)."""
+    from quadsym.sim.failures import touchdowns
+    from quadsym.sim.fsm import FsmConfig
+    from quadsym.sim.scenario_metrics import scenario_metrics
+
+    fsm = FsmConfig()
+    result = simulate(preset(vehicle), "circle", controller)
+    z = result.state[:, 2]
+    before_track = result.t < result.track_window[0]
+    assert z[before_track].max() <= 1.05 * fsm.hover_point[2]
+    assert z.min() >= -0.001
+    landing = np.array(result.mode) == "LAND_SAFE"
+    cruise = landing & (result.reference[:, 5] == -fsm.descent_rate) & (z > 0.05)
+    assert np.mean(-result.state[cruise, 5]) == pytest.approx(fsm.descent_rate, rel=0.1)
+    (first, *_) = [speed for t, speed in touchdowns(result.t, result.state) if t > result.track_window[0]]
+    assert first == pytest.approx(fsm.descent_rate, rel=0.1)
+    assert scenario_metrics(result, "circle")["touchdown_speed_m_s"] == first
+    assert not result.failed, result.failures
+    assert result.mode[-1] == "IDLE"
+
+
+def test_integrator_holds_on_the_ground():
+    """Motors on, the reference at the ground, the vehicle on it: the thrust is at most the weight and the
+    ground holds the vehicle; the outer integrator must not wind up against it."""
+    from quadsym.sim.closed_loop import LoopConfig
+    from quadsym.sim.run_loop import initial_loop_state, run_loop
+
+    design = preset("ardrone2")
+    for controller in ("pid", "backstepping"):
+        cfg = LoopConfig(design, controller)
+        x0 = hover_state(design.vehicle, (0.0, 0.0, 0.0))
+        s = initial_loop_state(cfg, x0, np.zeros(3))
+        refs = np.zeros((300, 9))
+        refs[:, 2] = -0.05  # slightly below the ground: the law asks to go down, the ground says no
+        s[28:31] = refs[0, 0:3]  # the previous reference: no jump at the start
+        states, _ = run_loop(cfg, s, refs, compiled=False)
+        assert np.all(states[:, 19:22] == 0.0), controller
+        assert states[:, 2].min() >= 0.0

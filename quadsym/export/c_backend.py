@@ -108,8 +108,9 @@ class CController:
         plant_state : sequence of 16 floats
             Plant state: position (m), velocity (m/s), Euler angles (rad),
             body rates (rad/s), rotor speeds (rad/s); the first 12 are used.
-        reference_position : sequence of 3 floats
-            First reference position (m).
+        reference_position : sequence of 3 or 9 floats
+            First reference position (m), or the whole first reference:
+            position (m), velocity (m/s), acceleration (m/s^2).
         """
         state = _State()
         setpoint = _Setpoint()
@@ -119,6 +120,9 @@ class CController:
             state.euler[k] = plant_state[6 + k]
             state.body_rates[k] = plant_state[9 + k]
             setpoint.position[k] = reference_position[k]
+            if len(reference_position) == 9:
+                setpoint.velocity[k] = reference_position[3 + k]
+                setpoint.acceleration[k] = reference_position[6 + k]
         self.lib.quadsym_reset(ctypes.cast(self.memory, ctypes.c_void_p), ctypes.byref(state), ctypes.byref(setpoint))
 
     def run(self, plant_state, references, armed):

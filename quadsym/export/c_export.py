@@ -199,6 +199,7 @@ def render_sources(cfg, precision, sizes):
         "integ_doc": "rho = int r dt (m s)" if cfg.controller == "backstepping" else "sigma = int e dt (m s)",
         "outer_values": ", ".join(n(v) for v in outer), "inner_values": ", ".join(n(v) for v in inner),
         "omega_h_index": index["omega_h"], "omega_h": n(cfg.design.vehicle.hover_rotor_speed),
+        "period_index": outer_index["period"],
         "period": n(1.0 / cfg.rate), "version": __version__,
         "tilt": f"{outer[outer_index['tilt']]:.4g}", "thrust_min": f"{outer[outer_index['thrust_min']]:.4g}",
         "thrust_max": f"{outer[outer_index['thrust_max']]:.4g}", "att_limit": f"{inner[index['att_limit']]:g}",

@@ -157,6 +157,7 @@ static const quadsym_real quadsym_default_inner[QUADSYM_N_INNER_PARAMS] = {$inne
 #define P_M 0
 #define P_G 1
 #define P_LAM 2
+#define P_PERIOD $period_index
 #define I_OMEGA_H $omega_h_index
 
 void quadsym_params_default(quadsym_params_t *params) {
@@ -226,6 +227,13 @@ void quadsym_reset(quadsym_controller_t *ctrl, const quadsym_state_t *state, con
 #endif
         /* memory must stay finite whatever reset is given: else every later step is a BAD_OUTPUT */
         ctrl->prev_ref[k] = setpoint_ok ? setpoint->position[k] : state_ok ? state->position[k] : 0;
+        if (setpoint_ok && isfinite(setpoint->velocity[k]) && isfinite(setpoint->acceleration[k])) {
+            /* where a smooth reference was one period before: no spurious jump of -T v on a moving one */
+            const quadsym_real T = ctrl->params.outer[P_PERIOD];
+            const quadsym_real before = setpoint->position[k] - T * setpoint->velocity[k]
+                                        + T * T / 2 * setpoint->acceleration[k];
+            if (isfinite(before)) ctrl->prev_ref[k] = before;
+        }
         ctrl->att_int[k] = 0;
     }
     safe_command(ctrl, &ctrl->held);

@@ -18,7 +18,7 @@ import numpy as np
 from quadsym.common.errors import ParameterError
 from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, LoopConfig
 from quadsym.sim.plant import STATE_SIZE, hover_state
-from quadsym.sim.run_loop import initial_loop_state, run_loop
+from quadsym.sim.run_loop import initial_loop_state, previous_reference, run_loop
 
 __all__ = ["TRACK_START", "SimulationResult", "simulate"]
 
@@ -213,9 +213,9 @@ def _start_integrator(mission, s, refs):
     lam = np.array([ax.lam for ax in mission.cfg.design.axes.values()])
     e0 = refs[0, 0:3] - s[0:3]
     s[19:22] = -e0 / lam if mission.controller == "pid" else 0.0
-    s[28:31] = refs[0, 0:3]
+    s[28:31] = previous_reference(refs[0], mission.period)  # no spurious jump on a moving reference
     if mission.c_controller is not None:
-        mission.c_controller.reset(s[:STATE_SIZE], refs[0, 0:3])
+        mission.c_controller.reset(s[:STATE_SIZE], refs[0])
 
 
 def _fly_chunk(mission, s, refs, motors, k, compiled):

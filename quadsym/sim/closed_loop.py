@@ -17,7 +17,8 @@ of the reference (a new goal point) changes e but not int r, so after it the
 two laws differ by K_i times the jump, which is what makes a PID overshoot
 goal-point steps. With ``reference_jumps="compensate"`` (the default) the PID
 removes jump/lambda from sigma, the same re-initialisation as at start-up,
-and stays equal to the backstepping law to O(T^2); ``"ignore"`` is the PID
+and stays equal to the backstepping law to O(T^3) per period (the jump is what
+xi_d(k) - xi_d(k-1) has beyond T xi_dot_d(k) - T^2/2 xi_ddot_d(k)); ``"ignore"`` is the PID
 as printed, integrating e and nothing else.
 Per-period inputs: reference (9: xi_d, xi_dot_d, xi_ddot_d), measurement
 noise (6), packet dropped (1: 0 arrived, 1 lost, 2 position link down),
@@ -43,11 +44,15 @@ from quadsym.laws.tracker_params import DEFAULT_FZ_MIN_RATIO, tracker_parameters
 
 __all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
            "inner_parameters", "outer_parameters", "outer_update", "inner_update", "outer_period_function",
-           "ATTITUDE_INTEGRAL_LIMIT"]
+           "ATTITUDE_INTEGRAL_LIMIT", "GROUND_HEIGHT"]
 
 LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6 + 3
 REFERENCE_SIZE = 9
 COMMAND_SIZE = 5
+
+#: Height (m) up to which the vehicle counts as on the ground for the outer integrator: it holds while
+#: the vehicle is this low and the thrust is not above its weight.
+GROUND_HEIGHT = 0.01
 
 #: Attitude integrators are clamped to this magnitude (rad s): anti-windup while on the ground
 #: or saturated.
@@ -324,8 +329,8 @@ def outer_law(cfg, measured, ref, integ, params=None):
 def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1):
     """One outer-law update: held commands and the integrator after one period.
 
-    Conditional integration (not while ``active`` is 0, nor on an axis whose
-    command is clipped) and, for the PID with ``reference_jumps="compensate"``,
+    Conditional integration (not while ``active`` is 0, nor on the ground
+    with the thrust not above the weight, nor on an axis whose command is clipped) and, for the PID with ``reference_jumps="compensate"``,
     the re-initialisation by -jump/lambda.
 
     Parameters
@@ -355,10 +360,17 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
     q = outer_parameters(cfg) if params is None else params
     period = 1.0 / cfg.rate if params is None else q["period"]
     cmd, rate_of_integral, hold = outer_law(cfg, measured, ref, integ, q)
+    # on the ground (at most GROUND_HEIGHT up, thrust not above the weight) the ground, not the law, holds
+    # the vehicle: the integrator would only wind up against it
+    grounded = ca.logic_and(measured[2] <= GROUND_HEIGHT, cmd[3] <= q["m"] * q["g"])
+    active = active * (1 - grounded)
     integ_next = integ + active * period * hold * rate_of_integral
     if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
         lam = q["lam"] if hasattr(q["lam"], "nnz") else ca.DM(q["lam"])
-        jump = ref[0:3] - previous_ref - period * ref[3:6]  # zero to O(T^2) on a smooth path
+        # the part of the reference's step that its velocity and acceleration do not explain: on a smooth
+        # path xi_d(k-1) = xi_d(k) - T xi_dot_d(k) + T^2/2 xi_ddot_d(k) - O(T^3), so this is zero to O(T^3)
+        # (without the T^2 term it is off by T^2 xi_ddot_d / 2 every period and sigma drifts)
+        jump = ref[0:3] - previous_ref - period * ref[3:6] + period**2 / 2 * ref[6:9]
         integ_next = integ_next - jump / lam
     return cmd, integ_next, hold
 

@@ -12,7 +12,7 @@ from quadsym.common.errors import ParameterError
 from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, REFERENCE_SIZE, outer_period_function
 from quadsym.sim.plant import STATE_SIZE
 
-__all__ = ["run_loop", "initial_loop_state"]
+__all__ = ["run_loop", "initial_loop_state", "previous_reference"]
 
 _RUNNERS = {}
 
@@ -43,7 +43,8 @@ def initial_loop_state(cfg, plant_state, integrator):
 
     The last measurement is the truth and the previous reference is the
     vehicle's position (the first reference sample is then not a jump only
-    if it starts there: set ``s[28:31]`` to the first reference otherwise).
+    if it starts there: set ``s[28:31]`` to :func:`previous_reference` of the
+    first reference otherwise).
 
     Parameters
     ----------
@@ -65,6 +66,28 @@ def initial_loop_state(cfg, plant_state, integrator):
     s[22:28] = plant_state[:6]
     s[28:31] = plant_state[:3]
     return s
+
+
+def previous_reference(reference, period):
+    """Where a smooth reference was one period before its first sample: the loop state's ``s[28:31]``.
+
+    xi_d(-T) = xi_d(0) - T xi_dot_d(0) + T^2/2 xi_ddot_d(0) to O(T^3): with it the first period sees no
+    reference jump (taking xi_d(0) itself would make a moving reference jump by -T xi_dot_d(0)).
+
+    Parameters
+    ----------
+    reference : (9,) array
+        xi_d (m), xi_dot_d (m/s), xi_ddot_d (m/s^2) of the first sample.
+    period : float
+        Outer period T (s).
+
+    Returns
+    -------
+    numpy.ndarray
+        The previous reference position (3, m).
+    """
+    reference = np.asarray(reference, dtype=float)
+    return reference[0:3] - period * reference[3:6] + period**2 / 2 * reference[6:9]
 
 
 def run_loop(cfg, s0, references, noise=None, dropped=None, motors_on=None, compiled=True, force=None):
