@@ -1,6 +1,15 @@
 """The ``quadsym`` command line: the parser of every subcommand, and one-line errors.
 
 Bad input of any kind exits with code 2 and one line on stderr; no traceback.
+
+Exit codes:
+
+- 0: done;
+- 1: ``quadsym verify``: a claim of the certificate failed;
+- 2: bad input (one line on stderr names what is wrong; nothing is written);
+- 3: ``quadsym simulate``: the flight failed (tilt beyond the limit, flip, ground strike,
+  fly-away or rotor saturation, ``quadsym.sim.failures``); the metrics and files are still
+  written, and ``--json`` has ``"failed": true`` and the ``"failures"``.
 """
 
 import sys
@@ -43,7 +52,8 @@ def main(argv=None):
     -------
     int
         Exit code: 0 done, 1 a verification claim failed, 2 bad input (one
-        line on stderr names what is wrong; nothing is written).
+        line on stderr names what is wrong; nothing is written), 3 a simulated
+        flight failed (``quadsym.sim.failures``).
     """
     parser = build_parser()
     command = "quadsym"

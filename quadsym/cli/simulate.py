@@ -69,7 +69,7 @@ def _options(args, design):
 
 
 def _run(args):
-    """Fly the scenario; print its metrics (or one JSON object) and write its files."""
+    """Fly the scenario; print its metrics (or one JSON object) and write its files; 3 if the flight failed."""
     from quadsym.outputs.flight_files import flight_files
 
     design = design_from_args(args)
@@ -98,6 +98,8 @@ def _run(args):
         **metrics,
         "sim_time_s": float(result.t[-1]),
         "wall_time_s": result.wall_time_s,
+        "failed": result.failed,
+        "failures": [failure.to_dict() for failure in result.failures],
         "paths": paths,
     }
     if args.json:
@@ -105,11 +107,13 @@ def _run(args):
     else:
         print(f"{args.scenario} with {args.controller}, design {design.name}, outer rate {options['rate']:g} Hz")
         for key, value in report.items():
-            if key not in ("scenario", "controller", "paths"):
+            if key not in ("scenario", "controller", "paths", "failures"):
                 print(f"  {key:<18} {value if not isinstance(value, float) else f'{value:.6g}'}")
+        for failure in result.failures:
+            print(f"  FAILED {failure.kind} at t = {failure.t:.6g} s: {failure.value:.6g} beyond {failure.bound:.6g}")
         for name, path in paths.items():
             print(f"  wrote {path}")
-    return 0
+    return 3 if result.failed else 0
 
 
 COMMAND = Subcommand("simulate", "fly a scenario in closed loop (Sec. 8 in simulation)", _arguments, _run)
