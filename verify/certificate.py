@@ -190,10 +190,16 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         tilts = {}
         for scenario in TILT_SCENARIOS:
             result = simulate(design, scenario, "pid", rate=rate)
+            # the vehicle's attitude, not the command (a clipped command says nothing about the vehicle)
             tilts[scenario] = scenario_metrics(result, scenario)["max_tilt_rad"]
-            claims.append(_claim(f"{scenario}: |phi|, |theta| within pi/6 (Assumption 3) (largest, rad)",
+            claims.append(_claim(f"{scenario}: the vehicle's |phi|, |theta| within pi/6 (Assumption 3) (largest, rad)",
                                  tilts[scenario], math.pi / 6))
-        flight = along_flight(simulate(design, "figure8", "backstepping", rate=rate))
+            claims.append(_claim(f"{scenario}: the flight does not fail (quadsym.sim.failures) (failures found)",
+                                 len(result.failures), 0))
+        flown = simulate(design, "figure8", "backstepping", rate=rate)
+        claims.append(_claim("figure-8 with the exact law: the flight does not fail (failures found)",
+                             len(flown.failures), 0))
+        flight = along_flight(flown)
         claims.append(_claim("figure-8 flight: L_dot equals (50) with the measured F~_d (largest relative error)",
                              flight["decomposition_error"], 1e-6))
         details["lyapunov_along_flight"] = {k: v for k, v in flight.items() if not isinstance(v, np.ndarray)}

@@ -201,6 +201,8 @@ def run_fault_case(design, name, controller="pid", seed=1, nominal=None):
         "max_tilt_rad": float(np.max(np.abs(result.state[:, 6:8]))),
         "landed": result.mode[-1] == "IDLE",
         "timeouts": sum(1 for _, _, _, why in result.transitions if why == "position timeout"),
+        "failed": result.failed,
+        "failures": [failure.to_dict() for failure in result.failures],
     }
     if name in ("weak_rotor", "heavy", "light"):
         from quadsym.missions.mission import TRACK_START
@@ -260,6 +262,8 @@ def fault_report(design, controller="pid", names=FAULT_CASES):
 def fault_check(run, design):
     """The case's promise as ``(bound, measured, passed)``: two texts and whether it holds.
 
+    Every case also promises a flight that does not fail (``quadsym.sim.failures``).
+
     Parameters
     ----------
     run : FaultRun
@@ -273,6 +277,15 @@ def fault_check(run, design):
         The promise (bound) as text, the measured value as text, and whether
         the promise holds.
     """
+    bound, measured, passed = _promise(run)
+    if run.result.failed:
+        kinds = ", ".join(f"{f.kind} at {f.t:.2f} s" for f in run.result.failures)
+        return bound + "; no failure", measured + f"; FAILED: {kinds}", False
+    return bound + "; no failure", measured + "; no failure", passed
+
+
+def _promise(run):
+    """The case's own promise as ``(bound, measured, passed)``."""
     m = run.metrics
     ratio = m["err_percent"] / m["nominal_err_percent"]
     if run.name == "packet_loss":

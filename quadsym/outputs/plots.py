@@ -90,6 +90,8 @@ def outer_loop_response_plot(gains, responses, path):
 def flight_plots(result, title, path_3d, path_xyz):
     """Figures like the paper's Figs. 8-13: the flown path over the desired one in 3-D, and x, y, z against time.
 
+    A failed flight (``result.failures``) is marked: FAILED in the titles and a line where each failure began.
+
     Parameters
     ----------
     result : SimulationResult
@@ -120,7 +122,8 @@ def flight_plots(result, title, path_3d, path_xyz):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_zlabel("z (m)")
-    ax.set_title(title)
+    ax.set_title(title + (" - FAILED: " + ", ".join(f.kind for f in result.failures)
+                          if getattr(result, "failures", None) else ""))
     ax.legend(fontsize=8)
     fig.savefig(Path(path_3d), dpi=110)
 
@@ -132,8 +135,14 @@ def flight_plots(result, title, path_3d, path_xyz):
         axis.axvspan(*result.track_window, color="0.9", zorder=0)
         axis.set_ylabel(f"{name} (m)")
         axis.grid(True, alpha=0.3)
+    failures = getattr(result, "failures", None) or []
+    for failure in failures:  # a failed flight is marked where each failure began
+        for axis in axes:
+            axis.axvline(failure.t, color="tab:purple", lw=1.2, ls=":")
+        axes[0].annotate(f"FAILED: {failure.kind}", (failure.t, 1.0), xycoords=("data", "axes fraction"),
+                         fontsize=7, color="tab:purple", rotation=90, va="top", ha="right")
     axes[0].legend(fontsize=8, loc="upper right")
-    axes[0].set_title(title + " (grey: PATH_TRACK)")
+    axes[0].set_title(title + " (grey: PATH_TRACK" + (", FAILED" if failures else "") + ")")
     axes[-1].set_xlabel("t (s)")
     fig.savefig(Path(path_xyz), dpi=110)
     return [Path(path_3d), Path(path_xyz)]
