@@ -128,3 +128,27 @@ def test_integrator_holds_on_the_ground():
         states, _ = run_loop(cfg, s, refs, compiled=False)
         assert np.all(states[:, 19:22] == 0.0), controller
         assert states[:, 2].min() >= 0.0
+
+
+def test_a_tumbling_flight_is_reported_failed_with_exit_3(quadsym_exe, clean_env, tmp_path):
+    """wn 6 rad/s with zeta 0.2 on the AR.Drone: the outer loop outruns its attitude loop and the vehicle turns over."""
+    import json
+    import subprocess
+
+    argv = [quadsym_exe, "simulate", "--scenario", "circle", "--wn", "6", "--zeta", "0.2", "--json"]
+    done = subprocess.run(argv, capture_output=True, text=True, env=clean_env, cwd=tmp_path, timeout=300)
+    assert done.returncode == 3, done.stderr
+    report = json.loads(done.stdout)
+    assert report["failed"] is True
+    kinds = [f["kind"] for f in report["failures"]]
+    assert "flip" in kinds and "tilt" in kinds
+    for failure in report["failures"]:
+        assert set(failure) == {"kind", "t", "value", "bound"}
+        assert failure["t"] >= 0
+    flip = next(f for f in report["failures"] if f["kind"] == "flip")
+    assert flip["bound"] == 0.0 and flip["value"] > 0  # -cos(phi) cos(theta) went above 0
+    # a flight that does not fail: exit 0 and "failed": false
+    done = subprocess.run([quadsym_exe, "simulate", "--scenario", "hover", "--json"], capture_output=True, text=True,
+                          env=clean_env, cwd=tmp_path, timeout=300)
+    assert done.returncode == 0 and json.loads(done.stdout)["failed"] is False
+    assert json.loads(done.stdout)["failures"] == []
