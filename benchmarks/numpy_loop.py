@@ -2,7 +2,8 @@
 
 Plant (6-DOF rigid body, rotor thrust t Omega^2, drag torque d Omega^2, motor
 lag), inner attitude PID (41) with the exact mixer, outer PID (29)-(30) with
-the z channel, tilt limit and reference-jump compensation: the same
+the z channel (thrust tilt-compensated), tilt limit, reference-jump
+compensation, setpoint envelope and anti-windup (one-sided, bounded): the same
 mathematics as ``quadsym.sim.closed_loop``, coded by hand here with no quadsym
 equation, as a Python loop over RK4 steps. It is the baseline of
 ``bench_simulation.py`` and, because it is independent, a test compares the
@@ -86,19 +87,39 @@ class NumpyLoop:
         return omega_cmd, att
 
     def outer(self, x, sigma, ref, previous_ref):
+        """Commands, sigma after the period, and the reference position flown."""
+        period = 1.0 / self.rate
+        # setpoint envelope (LoopConfig's defaults): 10 m/s, 20 m/s^2, 5 m from the vehicle; else hold, at rest
+        if not (np.linalg.norm(ref[3:6]) <= 10.0 and np.linalg.norm(ref[6:9]) <= 20.0
+                and np.linalg.norm(ref[0:3] - x[0:3]) <= 5.0):
+            ref = np.concatenate([previous_ref, np.zeros(6)])
         e = ref[0:3] - x[0:3]
         e_dot = ref[3:6] - x[3:6]
         acc = ref[6:9] + self.g * (self.p * e + self.dg * e_dot + self.i * sigma)
-        theta_d, phi_d = acc[0] / self.g, -acc[1] / self.g  # psi = 0
-        hold = np.array([abs(theta_d) <= self.tilt, abs(phi_d) <= self.tilt, True], dtype=float)
-        theta_d = min(max(theta_d, -self.tilt), self.tilt)
-        phi_d = min(max(phi_d, -self.tilt), self.tilt)
-        thrust = self.m * (self.g + acc[2])
-        clipped = min(max(thrust, 0.1 * self.m * self.g), 4 * self.t * self.omega_max**2)
-        hold[2] = float(clipped == thrust)
-        period = 1.0 / self.rate
-        sigma = sigma + period * hold * e - (ref[0:3] - previous_ref - period * ref[3:6]) / self.lam
-        return np.array([phi_d, theta_d, 0.0, clipped, 0.0]), sigma
+        theta_raw, phi_raw = acc[0] / self.g, -acc[1] / self.g  # psi = 0
+        theta_d = min(max(theta_raw, -self.tilt), self.tilt)
+        phi_d = min(max(phi_raw, -self.tilt), self.tilt)
+        # the vertical force m (g + a_z) kept at the clipped attitude
+        thrust = self.m * (self.g + acc[2]) / (math.cos(phi_d) * math.cos(theta_d))
+        low, high = 0.1 * self.m * self.g, 4 * self.t * self.omega_max**2
+        clipped = min(max(thrust, low), high)
+        # integrate only off a limit: theta grows with sigma_x, phi falls with sigma_y, the thrust grows with sigma_z
+        allowed = np.array([
+            not ((theta_raw > self.tilt and e[0] > 0) or (theta_raw < -self.tilt and e[0] < 0)),
+            not ((phi_raw > self.tilt and e[1] < 0) or (phi_raw < -self.tilt and e[1] > 0)),
+            not ((thrust > high and e[2] > 0) or (thrust < low and e[2] < 0)),
+        ], dtype=float)
+        active = not (x[2] <= 0.01 and clipped <= self.m * self.g)  # on the ground: hold
+        sigma = sigma + period * active * allowed * e
+        sigma = sigma - (ref[0:3] - previous_ref - period * ref[3:6] + period**2 / 2 * ref[6:9]) / self.lam
+        if active:
+            # the integral force K_i (e + lambda sigma), K_i = i m g / lambda, within what the limits allow
+            ki = self.i * self.m * self.g / self.lam
+            side = self.m * self.g * math.tan(self.tilt)
+            hi = np.array([side, side, high - self.m * self.g]) / ki
+            lo = np.array([-side, -side, low - self.m * self.g]) / ki
+            sigma = np.minimum(np.maximum(sigma, (lo - e) / self.lam), (hi - e) / self.lam)
+        return np.array([phi_d, theta_d, 0.0, clipped, 0.0]), sigma, ref[0:3].copy()
 
     def run(self, x0, sigma0, references):
         """Fly the reference rows (K, 9); return the plant state at the end of each period (K, 16)."""
@@ -107,8 +128,7 @@ class NumpyLoop:
         dt = 1.0 / self.inner_rate
         out = np.empty((len(references), 16))
         for k, ref in enumerate(references):
-            cmd, sigma = self.outer(x, sigma, ref, previous)
-            previous = ref[0:3].copy()
+            cmd, sigma, previous = self.outer(x, sigma, ref, previous)
             for _ in range(self.steps):
                 target, att = self.inner(x, att, cmd)
                 target = np.clip(target, 0.0, self.omega_max)

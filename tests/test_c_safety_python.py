@@ -86,5 +86,26 @@ def test_extreme_setpoints_stay_within_limits(controller, magnitude):
 
 
 def test_negative_fz_gives_minimum_thrust(controller):
-    status, cmd = _step(controller, acceleration=(0, 0, -50))
+    # -15 m/s^2: inside the setpoint envelope (20 m/s^2), and m (g + a_z) < 0
+    status, cmd = _step(controller, acceleration=(0, 0, -15))
     assert status & THRUST and cmd.thrust == pytest.approx(controller.limits[_index("thrust_min")])
+
+
+@pytest.mark.parametrize("field, value", [("velocity", (0, 0, -1000)), ("target", (0, 0, -1000)),
+                                          ("velocity", (1000, 0, 0)), ("acceleration", (0, 0, -50))])
+def test_setpoint_outside_the_envelope_is_flagged_and_not_flown(controller, field, value):
+    kwargs = {field: value}
+    if field == "velocity":  # the setpoint's velocity (the state stays at hover)
+        state, setpoint, command = _State(), _Setpoint(), _Command()
+        state.position[2] = setpoint.position[2] = 0.75
+        for k in range(3):
+            setpoint.velocity[k] = value[k]
+        status = controller.lib.quadsym_outer_step(ctypes.cast(controller.memory, ctypes.c_void_p),
+                                                   ctypes.byref(state), ctypes.byref(setpoint), 1,
+                                                   ctypes.byref(command))
+        cmd = command
+    else:
+        status, cmd = _step(controller, **kwargs)
+    assert status & BAD_SETPOINT
+    v = preset("ardrone2").vehicle
+    assert (cmd.roll, cmd.pitch) == (0.0, 0.0) and cmd.thrust == pytest.approx(v.mass * v.gravity, rel=1e-12)

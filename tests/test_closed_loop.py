@@ -92,7 +92,8 @@ def test_chunked_run_equals_one_run():
 
 
 def test_tilt_limit_clips_commands_and_holds_integrator():
-    cfg = LoopConfig(preset("ardrone2"), "pid", tilt_limit=0.2)
+    # 7.1 m away: beyond the default setpoint envelope (5 m), so the envelope is widened for this step
+    cfg = LoopConfig(preset("ardrone2"), "pid", tilt_limit=0.2, max_setpoint_distance=10.0)
     s, ref = hover_equilibrium(cfg)
     far = ref.copy()
     far[0:2] = [5.0, -5.0]  # a huge step: both tilt commands saturate

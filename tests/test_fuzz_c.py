@@ -45,7 +45,8 @@ def design_limits(law):
     limits = {"tilt": cfg.tilt_limit, "thrust_min": DEFAULT_FZ_MIN_RATIO * v.mass * v.gravity,
               "thrust_max": 4 * v.thrust_factor * v.max_rotor_speed ** 2, "omega_max": v.max_rotor_speed,
               "omega_h": v.hover_rotor_speed, "mass": v.mass, "gravity": v.gravity,
-              "att_limit": ATTITUDE_INTEGRAL_LIMIT}
+              "att_limit": ATTITUDE_INTEGRAL_LIMIT, "max_speed": cfg.max_setpoint_speed,
+              "max_accel": cfg.max_setpoint_accel, "max_distance": cfg.max_setpoint_distance}
     q = outer_parameters(cfg)  # the loop's own limits: same numbers, or this test reads the wrong thing
     assert (q["tilt"], q["thrust_min"], q["thrust_max"]) == (limits["tilt"], limits["thrust_min"], limits["thrust_max"])
     return limits

@@ -498,8 +498,9 @@ def test_outer_law_never_exceeds_its_tilt_and_thrust_limits(design, controller, 
     """
     cfg = LoopConfig(design, controller, tilt_limit=tilt)
     prm = outer_vector(cfg)
-    cmd, integ_next, status = _outer_function(controller)(meas, ref, integ, prev_ref, armed, prm)
+    cmd, integ_next, status, flown = _outer_function(controller)(meas, ref, integ, prev_ref, armed, prm)
     cmd, integ_next, status = np.array(cmd).ravel(), np.array(integ_next).ravel(), int(float(status))
+    flown = np.array(flown).ravel()
     v = design.vehicle
     m, g = v.mass, v.gravity
     thrust_min, thrust_max = 0.1 * m * g, 4 * THRUST_FACTOR * v.max_rotor_speed**2
@@ -507,21 +508,36 @@ def test_outer_law_never_exceeds_its_tilt_and_thrust_limits(design, controller, 
     phi_d, theta_d, psi_d, mu_d, w_dot = cmd
     assert abs(phi_d) <= tilt and abs(theta_d) <= tilt and psi_d == 0
     assert thrust_min <= mu_d <= thrust_max
+    # the setpoint envelope, from LoopConfig's defaults: outside it the previous position is flown, at rest
+    r = np.array(ref)
+    inside = (np.linalg.norm(r[3:6]) <= cfg.max_setpoint_speed and np.linalg.norm(r[6:9]) <= cfg.max_setpoint_accel
+              and np.linalg.norm(r[0:3] - np.array(meas[0:3])) <= cfg.max_setpoint_distance)
+    assert bool(status & STATUS_BITS["bad_setpoint"]) == (not inside)
+    if not inside:
+        r = np.concatenate([prev_ref, np.zeros(6)])
+    np.testing.assert_array_equal(flown, r[0:3])
     # w_d' = mu_d/m - g cos(phi) cos(theta) of the clipped thrust: within [mu_min/m - g, mu_max/m], up to the
-    # rounding of the outer law's correction w + (clipped - mu)/m, which cancels ~eps |mu unclipped|/m
-    slack = 1e-9 * (thrust_max / m + g) + 8 * EPS * abs(_unclipped_thrust(cfg, meas, ref, integ)) / m
+    # rounding of the outer law's correction w + (clipped - mu)/m, which cancels ~eps |mu|/m (mu: the law's own
+    # thrust, or the tilt-compensated one, at most 1/cos(tilt)^2 times more)
+    unclipped = abs(_unclipped_thrust(cfg, meas, list(r), integ)) / math.cos(tilt) ** 2
+    slack = 1e-9 * (thrust_max / m + g) + 16 * EPS * unclipped / m
     assert thrust_min / m - g - slack <= w_dot <= thrust_max / m + slack
-    # status and holding: a flagged axis sits at its limit, an unflagged one integrates
-    period = 1.0 / cfg.rate
-    lam = np.array([a.lam for a in design.axes.values()])
-    jump = np.array(ref[0:3]) - np.array(prev_ref) - period * np.array(ref[3:6])
-    compensation = jump / lam if controller == "pid" else np.zeros(3)
+    # status: a flagged axis sits at its limit
     for k, (bit, angle) in enumerate([("tilt_x", theta_d), ("tilt_y", phi_d), ("thrust", None)]):
         held = bool(status & STATUS_BITS[bit])
         if bit == "thrust":
             assert not held or any(math.isclose(mu_d, t, rel_tol=1e-15) for t in (thrust_min, thrust_max))
         else:
             assert not held or abs(angle) == pytest.approx(tilt, rel=1e-15)
-        if held or armed == 0:
-            assert integ_next[k] == pytest.approx(integ[k] - compensation[k], rel=1e-12,
-                                                  abs=1e-12 * (abs(integ[k]) + abs(compensation[k])) + 1e-300)
+    # the integrator's force stays within what the limits allow: K_i rho, rho = e + lambda sigma for the PID
+    # (while it integrates: armed and not on the ground, z <= 1 cm with the thrust at most the weight)
+    if armed == 0 or (meas[2] <= 0.01 and mu_d <= m * g):
+        return
+    gains = design_gains(design)
+    ki, lam = np.array(gains.vector("ki")), np.array(gains.vector("lam"))
+    rho = integ_next if controller == "backstepping" else (r[0:3] - np.array(meas[0:3])) + lam * integ_next
+    force = ki * rho
+    horizontal = m * g * math.tan(tilt)
+    scale = 1e-9 * (abs(force) + horizontal + thrust_max)
+    assert np.all(np.abs(force[0:2]) <= horizontal + scale[0:2])
+    assert thrust_min - m * g - scale[2] <= force[2] <= thrust_max - m * g + scale[2]

@@ -27,14 +27,14 @@
 #include "quadsym_generated.h"
 
 #define N_INPUTS 4096
-#define N_PRM 25
+#define N_PRM 28
 #define MAX_REPEATS 101
 #define TOLERANCE 1e-12
 
 void handwritten_step(const double meas[6], const double ref[9], const double integ[3], double armed,
-                      double psi_d, const double prm[25], double cmd[5], double integ_next[3], double *status);
+                      double psi_d, const double prm[28], double cmd[5], double integ_next[3], double *status);
 void handwritten_step_identities(const double meas[6], const double ref[9], const double integ[3], double armed,
-                                 const double prm[25], double cmd[5], double integ_next[3], double *status);
+                                 const double prm[28], double cmd[5], double integ_next[3], double *status);
 
 static double meas[N_INPUTS][6], ref[N_INPUTS][9], integ[N_INPUTS][3], prev_ref[N_INPUTS][3], armed[N_INPUTS];
 static double prm[N_PRM];
@@ -88,6 +88,7 @@ static void generated_one(int i, double cmd[5], double integ_next[3], double *st
     res[0] = cmd;
     res[1] = integ_next;
     res[2] = status;
+    res[3] = 0; /* prev_ref_next: not needed here */
     quadsym_outer(arg, res, iw, w, 0);
 }
 
@@ -103,6 +104,7 @@ static double pass_generated(void) {
     res[0] = cmd;
     res[1] = integ_next;
     res[2] = &status;
+    res[3] = 0; /* prev_ref_next: not needed here */
     for (i = 0; i < N_INPUTS; ++i) {
         arg[0] = meas[i];
         arg[1] = ref[i];

@@ -61,7 +61,9 @@ extern "C" {
 #define QUADSYM_STATUS_THRUST_LIMITED  0x004u /* thrust clipped to [thrust_min, thrust_max]; z integrator held */
 #define QUADSYM_STATUS_FZ_FLOOR        0x008u /* backstepping: f_z below its floor, raised (never NaN) */
 #define QUADSYM_STATUS_BAD_STATE       0x100u /* NaN/Inf in the state: safe output, memory unchanged */
-#define QUADSYM_STATUS_BAD_SETPOINT    0x200u /* NaN/Inf in the setpoint: the last valid position is held */
+#define QUADSYM_STATUS_BAD_SETPOINT    0x200u /* NaN/Inf in the setpoint, or outside the envelope (speed,
+                                                     acceleration, distance from the vehicle): the last valid
+                                                     position is held */
 #define QUADSYM_STATUS_BAD_COMMAND     0x400u /* NaN/Inf attitude command given to the inner loop */
 #define QUADSYM_STATUS_NOT_INITIALIZED 0x800u /* quadsym_init() not called or failed */
 #define QUADSYM_STATUS_BAD_OUTPUT      0x1000u /* the law produced a non-finite value: safe output */
@@ -241,7 +243,7 @@ void quadsym_reset(quadsym_controller_t *ctrl, const quadsym_state_t *state, con
 
 uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *state,
                             const quadsym_setpoint_t *setpoint, int armed, quadsym_attitude_command_t *command) {
-    quadsym_real meas[6], ref[9], cmd[5], integ_next[3], status = 0, armed_r = armed ? 1 : 0;
+    quadsym_real meas[6], ref[9], cmd[5], integ_next[3], prev_next[3], status = 0, armed_r = armed ? 1 : 0;
     uint32_t flags = 0;
     int k;
     if (!ctrl || !ctrl->initialized || !command) {
@@ -285,6 +287,7 @@ uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *s
     ctrl->res[0] = cmd;
     ctrl->res[1] = integ_next;
     ctrl->res[2] = &status;
+    ctrl->res[3] = prev_next;
     quadsym_outer(ctrl->arg, ctrl->res, ctrl->iw, ctrl->w, 0);
     if (!all_finite(cmd, 5) || !all_finite(integ_next, 3)) {
         safe_command(ctrl, command);
@@ -295,7 +298,8 @@ uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *s
     flags |= (uint32_t)(status + (quadsym_real)0.5);
     for (k = 0; k < 3; ++k) {
         ctrl->integ[k] = integ_next[k];
-        ctrl->prev_ref[k] = ref[k];
+        /* the reference flown (prev_next): after a BAD_SETPOINT the held one, kept bit for bit */
+        if (!(flags & QUADSYM_STATUS_BAD_SETPOINT)) ctrl->prev_ref[k] = ref[k];
     }
     command->roll = cmd[0];
     command->pitch = cmd[1];

@@ -3,9 +3,12 @@
 Three Functions, built from the same pieces as the simulation
 (``quadsym.sim.closed_loop.outer_update``, ``inner_update``, ``quadsym.sim.plant``):
 
-- ``quadsym_outer``: (meas[6], ref[9], integ[3], prev_ref[3], armed, prm[25]) ->
-  (cmd[5], integ_next[3], status): the outer law with tilt and thrust
-  limits, conditional integration and reference-jump compensation.
+- ``quadsym_outer``: (meas[6], ref[9], integ[3], prev_ref[3], armed, prm[28]) ->
+  (cmd[5], integ_next[3], status, prev_ref_next[3]): the outer law with the
+  setpoint envelope, tilt and thrust limits (altitude first), one-sided
+  conditional integration, integrator bounds and reference-jump compensation;
+  ``prev_ref_next`` is the reference position flown (the held one after a
+  BAD_SETPOINT).
 - ``quadsym_inner``: (eta[3], w[3], att[3], cmd[5], armed, prm[17]) ->
   (omega_cmd[4], att_next[3]): attitude PID (41)-(42), mixer, rotor limits;
   disarmed, the rotors get 0 and the integrators hold.
@@ -29,6 +32,7 @@ OUTER_LAYOUT = (
     ("m", 1, "kg"), ("g", 1, "m/s^2"), ("lam", 3, "1/s"), ("kr", 3, "kg/s"), ("ki", 3, "kg/s^2"),
     ("p", 3, "rad/m"), ("i", 3, "rad/(m s)"), ("d", 3, "rad s/m"), ("fz_min", 1, "N"), ("tilt", 1, "rad"),
     ("thrust_min", 1, "N"), ("thrust_max", 1, "N"), ("period", 1, "s"),
+    ("max_speed", 1, "m/s"), ("max_accel", 1, "m/s^2"), ("max_distance", 1, "m"),
 )
 #: Layout of the inner parameter vector.
 INNER_LAYOUT = (
@@ -36,8 +40,9 @@ INNER_LAYOUT = (
     ("arm", 1, "m"), ("thrust_factor", 1, "N s^2"), ("drag_factor", 1, "N m s^2"), ("mass", 1, "kg"),
     ("omega_h", 1, "rad/s"), ("omega_max", 1, "rad/s"), ("att_limit", 1, "rad s"), ("dt", 1, "s"),
 )
-#: Status bits of the outer step (the C wrapper adds its own above these).
-STATUS_BITS = {"tilt_x": 1, "tilt_y": 2, "thrust": 4, "fz_floor": 8}
+#: Status bits of the outer step (the C wrapper adds its own above these; ``bad_setpoint`` is the wrapper's
+#: QUADSYM_STATUS_BAD_SETPOINT bit: a setpoint outside the envelope, the last valid position held).
+STATUS_BITS = {"tilt_x": 1, "tilt_y": 2, "thrust": 4, "fz_floor": 8, "bad_setpoint": 0x200}
 
 
 def _values(layout, params):
@@ -59,7 +64,7 @@ def outer_vector(cfg):
     Returns
     -------
     list of float
-        25 numbers, each in the unit :data:`OUTER_LAYOUT` gives it.
+        28 numbers, each in the unit :data:`OUTER_LAYOUT` gives it.
     """
     from quadsym.design.gains import design_gains
     from quadsym.laws.tracker_params import DEFAULT_FZ_MIN_RATIO
@@ -70,7 +75,8 @@ def outer_vector(cfg):
     full = {"m": v.mass, "g": v.gravity, "lam": gains.vector("lam"), "kr": gains.vector("kr"),
             "ki": gains.vector("ki"), "p": gains.vector("p"), "i": gains.vector("i"), "d": gains.vector("d"),
             "fz_min": DEFAULT_FZ_MIN_RATIO * v.mass * v.gravity, "tilt": q["tilt"],
-            "thrust_min": q["thrust_min"], "thrust_max": q["thrust_max"], "period": 1.0 / cfg.rate}
+            "thrust_min": q["thrust_min"], "thrust_max": q["thrust_max"], "period": 1.0 / cfg.rate,
+            "max_speed": q["max_speed"], "max_accel": q["max_accel"], "max_distance": q["max_distance"]}
     return _values(OUTER_LAYOUT, full)
 
 
@@ -132,13 +138,15 @@ def export_functions(cfg):
     n_outer = sum(size for _, size, _ in OUTER_LAYOUT)
     n_inner = sum(size for _, size, _ in INNER_LAYOUT)
     meas, ref = ca.SX.sym("meas", 6), ca.SX.sym("ref", 9)
+    ref_in = ref
     integ, prev_ref = ca.SX.sym("integ", 3), ca.SX.sym("prev_ref", 3)
     prm = ca.SX.sym("prm", n_outer)
     armed = ca.SX.sym("armed")
     q = _split(ca, prm, OUTER_LAYOUT)
-    cmd, integ_next, hold = outer_update(cfg, meas, ref, integ, prev_ref, q, active=armed)
+    cmd, integ_next, hold, flown = outer_update(cfg, meas, ref, integ, prev_ref, q, active=armed)
     status = (1 - hold[0]) * STATUS_BITS["tilt_x"] + (1 - hold[1]) * STATUS_BITS["tilt_y"] \
-        + (1 - hold[2]) * STATUS_BITS["thrust"]
+        + (1 - hold[2]) * STATUS_BITS["thrust"] + flown["bad_setpoint"] * STATUS_BITS["bad_setpoint"]
+    ref = ca.if_else(flown["bad_setpoint"], ca.vertcat(prev_ref, ca.SX.zeros(6)), ref)  # the flags: of what flew
     if cfg.controller == "backstepping":
         from quadsym.laws.backstepping import backstepping_function
 
@@ -146,9 +154,10 @@ def export_functions(cfg):
                                         xi_ddot_d=ref[6:9], rho=integ, psi_d=0, m=q["m"], g=q["g"], lam=q["lam"],
                                         kr=q["kr"], ki=q["ki"], fz_min=q["fz_min"])
         status = status + flags["fz_limited"] * STATUS_BITS["fz_floor"]
-    outer = ca.Function("quadsym_outer", [meas, ref, integ, prev_ref, armed, prm], [cmd, integ_next, status],
-                        ["meas", "ref", "integ", "prev_ref", "armed", "prm"], ["cmd", "integ_next", "status"],
-                        {"cse": True})
+    outer = ca.Function("quadsym_outer", [meas, ref_in, integ, prev_ref, armed, prm],
+                        [cmd, integ_next, status, flown["reference"]],
+                        ["meas", "ref", "integ", "prev_ref", "armed", "prm"],
+                        ["cmd", "integ_next", "status", "prev_ref_next"], {"cse": True})
 
     eta, w, att, command = ca.SX.sym("eta", 3), ca.SX.sym("w", 3), ca.SX.sym("att", 3), ca.SX.sym("cmd", 5)
     prm_inner = ca.SX.sym("prm", n_inner)

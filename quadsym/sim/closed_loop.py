@@ -89,10 +89,18 @@ class LoopConfig:
         What the simulated vehicle has that the design does not know
         (``quadsym.sim.faults``): the plant is built with them, the controller
         never. Default none.
+    max_setpoint_speed, max_setpoint_accel, max_setpoint_distance : float
+        The setpoint envelope: a reference faster than this (m/s, default 10),
+        accelerating harder (m/s^2, default 20, about 2 g) or farther from the
+        measured position (m, default 5) is BAD_SETPOINT and not flown: the
+        last valid reference position is held, at rest. A corrupted sample
+        (a sign or unit error, -1000 m/s) then costs nothing; every scenario
+        is well inside (the way-point step is 2.8 m, the paths <= 1 m/s).
     """
 
     def __init__(self, design, controller="pid", rate=100.0, inner_rate=500.0, mixer="exact", motor_lag=True,
-                 tilt_limit=math.pi / 6, reference_jumps="compensate", faults=None):
+                 tilt_limit=math.pi / 6, reference_jumps="compensate", faults=None, max_setpoint_speed=10.0,
+                 max_setpoint_accel=20.0, max_setpoint_distance=5.0):
         from quadsym.sim.faults import NO_FAULTS, Faults
         from quadsym.design.params import Design
         from quadsym.common.checks import positive as _positive
@@ -136,6 +144,9 @@ class LoopConfig:
         if not isinstance(faults, Faults):
             raise ParameterError("faults", faults, "a quadsym.sim.faults.Faults or None")
         self.faults = faults
+        self.max_setpoint_speed = _positive("max_setpoint_speed", max_setpoint_speed, "m/s")
+        self.max_setpoint_accel = _positive("max_setpoint_accel", max_setpoint_accel, "m/s^2")
+        self.max_setpoint_distance = _positive("max_setpoint_distance", max_setpoint_distance, "m")
 
     @property
     def plant_vehicle(self):
@@ -144,7 +155,8 @@ class LoopConfig:
 
     def _key(self):
         return (self.design, self.controller, self.rate, self.inner_rate, self.mixer, self.motor_lag, self.tilt_limit,
-                self.reference_jumps, self.faults)
+                self.reference_jumps, self.faults, self.max_setpoint_speed, self.max_setpoint_accel,
+                self.max_setpoint_distance)
 
     def __hash__(self):
         return hash(self._key())
@@ -192,15 +204,21 @@ def outer_parameters(cfg):
     Returns
     -------
     dict
-        The law's gains (``quadsym.laws.tracker_params``), ``lam`` (1/s, per axis),
-        ``tilt`` (rad; inf without a limit), ``thrust_min`` and ``thrust_max`` (N).
+        The law's gains (``quadsym.laws.tracker_params``; ``ki`` (kg/s^2) for both laws,
+        it bounds the integrator), ``lam`` (1/s, per axis), ``tilt`` (rad; inf without a
+        limit), ``thrust_min`` and ``thrust_max`` (N), the setpoint envelope ``max_speed``
+        (m/s), ``max_accel`` (m/s^2), ``max_distance`` (m).
     """
+    from quadsym.design.gains import design_gains
+
     law = tracker_parameters(cfg.design, cfg.controller)
     lam = [ax.lam for ax in cfg.design.axes.values()]
     tilt = cfg.tilt_limit if cfg.tilt_limit is not None else math.inf
     v = cfg.design.vehicle
-    return {**law, "lam": lam, "tilt": tilt, "thrust_min": DEFAULT_FZ_MIN_RATIO * v.mass * v.gravity,
-            "thrust_max": 4 * v.thrust_factor * v.max_rotor_speed**2}
+    return {"ki": design_gains(cfg.design).vector("ki"), **law, "lam": lam, "tilt": tilt,
+            "thrust_min": DEFAULT_FZ_MIN_RATIO * v.mass * v.gravity,
+            "thrust_max": 4 * v.thrust_factor * v.max_rotor_speed**2, "max_speed": cfg.max_setpoint_speed,
+            "max_accel": cfg.max_setpoint_accel, "max_distance": cfg.max_setpoint_distance}
 
 
 def inner_law(cfg, x, att_int, cmd, params=None):
@@ -275,8 +293,17 @@ def outer_law(cfg, measured, ref, integ, params=None):
     Returns
     -------
     (cmd, integ_rate, hold)
-        The 5 commands, d/dt of the integrator, and 1/0 per axis: 0 while its tilt command is clipped.
+        The 5 commands, d/dt of the integrator, and 1/0 per axis: 0 while its command (tilt, thrust) is
+        clipped.
     """
+    law = _outer_law(cfg, measured, ref, integ, params)
+    return law["cmd"], law["rate"], law["unclipped"]
+
+
+def _outer_law(cfg, measured, ref, integ, params=None):
+    """:func:`outer_law` with what the anti-windup needs: a dict of ``cmd``, ``rate``, ``unclipped`` and
+    ``allowed`` (1 per axis where integrating moves the command away from the limit it is on, or where it is on
+    none: one-sided conditional integration)."""
     import casadi as ca
 
     q = outer_parameters(cfg) if params is None else params
@@ -323,15 +350,35 @@ def outer_law(cfg, measured, ref, integ, params=None):
     hold = ca.vertcat(hold[0], hold[1], hold[2] * (clipped == mu))
     w_d_dot = out["w_d_dot"] + (clipped - mu_d) / q["m"]
     cmd = ca.vertcat(phi_d, theta_d, 0, clipped, w_d_dot)
-    return cmd, rate_of_integral, hold
+    # one-sided conditional integration: on a limit, integrate only what moves the command off it. theta_d
+    # grows with the x integrator, phi_d falls with the y one (psi_d = 0: phi_d = atan2(-f_y cos theta, f_z),
+    # for the PID -a_y/g), the thrust grows with the z one; the exact law's f_z floor is a lower limit too
+    r = rate_of_integral
+    allowed = [1, 1, 1]
+    if cfg.tilt_limit is not None:
+        theta_raw, phi_raw = out["theta_d"], out["phi_d"]
+        allowed[0] = 1 - ca.logic_or(ca.logic_and(theta_raw > q["tilt"], r[0] > 0),
+                                     ca.logic_and(theta_raw < -q["tilt"], r[0] < 0))
+        allowed[1] = 1 - ca.logic_or(ca.logic_and(phi_raw > q["tilt"], r[1] < 0),
+                                     ca.logic_and(phi_raw < -q["tilt"], r[1] > 0))
+    low = mu < q["thrust_min"]
+    if cfg.controller == "backstepping":
+        low = ca.logic_or(low, out["F_d"][2] < q["fz_min"])
+    allowed[2] = 1 - ca.logic_or(ca.logic_and(mu > q["thrust_max"], r[2] > 0), ca.logic_and(low, r[2] < 0))
+    return {"cmd": cmd, "rate": rate_of_integral, "unclipped": hold, "allowed": ca.vertcat(*allowed)}
 
 
 def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1):
     """One outer-law update: held commands and the integrator after one period.
 
-    Conditional integration (not while ``active`` is 0, nor on the ground
-    with the thrust not above the weight, nor on an axis whose command is clipped) and, for the PID with ``reference_jumps="compensate"``,
-    the re-initialisation by -jump/lambda.
+    The setpoint envelope (speed, acceleration and distance from the vehicle
+    within ``max_speed``, ``max_accel``, ``max_distance``; else the previous
+    reference position is held, at rest); one-sided conditional integration
+    (not while ``active`` is 0, nor on the ground with the thrust not above
+    the weight, nor where integrating would push a clipped command further
+    into its limit); for the PID with ``reference_jumps="compensate"`` the
+    re-initialisation by -jump/lambda; the integrator's force bounded by the
+    limits.
 
     Parameters
     ----------
@@ -352,27 +399,60 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
 
     Returns
     -------
-    (cmd, integ_next, hold)
-        The 5 held commands, the integrator after one period, and the per-axis hold mask.
+    (cmd, integ_next, hold, flown)
+        The 5 held commands, the integrator after one period, the per-axis mask (0 where the command is
+        clipped), and ``flown``: ``reference`` the reference position flown (m; the previous one if the
+        setpoint was outside the envelope), ``bad_setpoint`` 1 if it was.
     """
     import casadi as ca
 
     q = outer_parameters(cfg) if params is None else params
     period = 1.0 / cfg.rate if params is None else q["period"]
-    cmd, rate_of_integral, hold = outer_law(cfg, measured, ref, integ, q)
+    lam = q["lam"] if hasattr(q["lam"], "nnz") else ca.DM(q["lam"])
+    # the setpoint envelope: a reference too fast, accelerating too hard or too far from the vehicle (or not a
+    # number) is not flown; the last valid position is held, at rest
+    valid = ca.logic_and(ca.logic_and(ca.norm_2(ref[3:6]) <= q["max_speed"], ca.norm_2(ref[6:9]) <= q["max_accel"]),
+                         ca.norm_2(ref[0:3] - measured[0:3]) <= q["max_distance"])
+    ref = ca.if_else(valid, ref, ca.vertcat(previous_ref, ca.SX.zeros(6)))
+    law = _outer_law(cfg, measured, ref, integ, q)
+    cmd, rate_of_integral, hold = law["cmd"], law["rate"], law["unclipped"]
     # on the ground (at most GROUND_HEIGHT up, thrust not above the weight) the ground, not the law, holds
     # the vehicle: the integrator would only wind up against it
     grounded = ca.logic_and(measured[2] <= GROUND_HEIGHT, cmd[3] <= q["m"] * q["g"])
     active = active * (1 - grounded)
-    integ_next = integ + active * period * hold * rate_of_integral
+    integ_next = integ + active * period * law["allowed"] * rate_of_integral
     if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
-        lam = q["lam"] if hasattr(q["lam"], "nnz") else ca.DM(q["lam"])
         # the part of the reference's step that its velocity and acceleration do not explain: on a smooth
         # path xi_d(k-1) = xi_d(k) - T xi_dot_d(k) + T^2/2 xi_ddot_d(k) - O(T^3), so this is zero to O(T^3)
         # (without the T^2 term it is off by T^2 xi_ddot_d / 2 every period and sigma drifts)
         jump = ref[0:3] - previous_ref - period * ref[3:6] + period**2 / 2 * ref[6:9]
         integ_next = integ_next - jump / lam
-    return cmd, integ_next, hold
+    integ_next = _bounded_integrator(cfg, integ_next, ref[0:3] - measured[0:3], q, lam, active)
+    return cmd, integ_next, hold, {"reference": ref[0:3], "bad_setpoint": 1 - valid}
+
+
+def _bounded_integrator(cfg, integ, e, q, lam, active):
+    """The integrator with its force kept within what the limits let the vehicle use (while ``active``).
+
+    The integral's share of F_d (11) is K_i rho; for the PID, rho = e + lambda sigma (``quadsym.laws.pid``),
+    so sigma is bounded by (bound/K_i - e)/lambda. Horizontally at most m g tan(tilt) (the horizontal force
+    of hover thrust at the tilt limit), vertically from thrust_min - m g to thrust_max - m g: beyond those
+    the integral only stores what the vehicle cannot do, which it later has to unwind. Not active (disarmed,
+    on the ground) the integrator is left as it is, bit for bit.
+    """
+    import casadi as ca
+
+    m, g = q["m"], q["g"]
+    ki = q["ki"] if hasattr(q["ki"], "nnz") else ca.DM(q["ki"])
+    horizontal = m * g * ca.tan(q["tilt"]) if cfg.tilt_limit is not None else ca.inf
+    upper = ca.vertcat(horizontal, horizontal, q["thrust_max"] - m * g) / ki
+    lower = ca.vertcat(-horizontal, -horizontal, q["thrust_min"] - m * g) / ki
+    if cfg.controller == "pid":
+        upper, lower = (upper - e) / lam, (lower - e) / lam
+    on = active > 0
+    upper = ca.vertcat(*[ca.if_else(on, upper[k], ca.inf) for k in range(3)])
+    lower = ca.vertcat(*[ca.if_else(on, lower[k], -ca.inf) for k in range(3)])
+    return ca.fmin(ca.fmax(integ, lower), upper)
 
 
 def inner_update(cfg, x, att, cmd, params=None, active=1):
@@ -444,7 +524,7 @@ def outer_period_function(cfg):
         period = 1.0 / cfg.rate
         onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
         measured = ca.if_else(dropped > 1.5, onboard, measured)
-    cmd, integ_next, _ = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
+    cmd, integ_next, _, flown = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
     # the force input is always there; the plant only uses it when the faults have a gust (else it is 0)
     pushed = cfg.faults.gust is not None
     step = plant_step(cfg.plant_vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag, cfg.faults.rotor_efficiency,
@@ -452,6 +532,6 @@ def outer_period_function(cfg):
     for _ in range(cfg.inner_steps):
         omega_cmd, att = inner_update(cfg, x, att, cmd, active=motors_on)
         x = step(x, motors_on * omega_cmd, force) if pushed else step(x, motors_on * omega_cmd)
-    s_next = ca.vertcat(x, att, integ_next, measured, ref[0:3])
+    s_next = ca.vertcat(x, att, integ_next, measured, flown["reference"])
     return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on, force], [s_next, cmd],
                        ["s", "ref", "noise", "dropped", "motors_on", "force"], ["s_next", "command"], {"cse": True})

@@ -2,7 +2,7 @@
  * tests/test_fuzz_c.py under AddressSanitizer/UndefinedBehaviorSanitizer.
  *
  * usage: fuzz_step iterations=N seed=S tilt=R thrust_min=N thrust_max=N omega_max=R omega_h=R
- *                  mass=KG gravity=G att_limit=R
+ *                  mass=KG gravity=G att_limit=R max_speed=M/S max_accel=M/S2 max_distance=M
  *
  * Compile with -DFUZZ_I_TILT, -DFUZZ_I_THRUST_MIN, -DFUZZ_I_THRUST_MAX (indices into params.outer) and
  * -DFUZZ_I_OMEGA_MAX, -DFUZZ_I_ATT_LIMIT (into params.inner), from quadsym.export.functions' layouts.
@@ -72,6 +72,7 @@
 /* limits from the caller (the Python design) */
 static struct {
     double tilt, thrust_min, thrust_max, omega_max, omega_h, mass, gravity, att_limit;
+    double max_speed, max_accel, max_distance; /* the setpoint envelope */
 } lim;
 
 /* counters */
@@ -134,6 +135,25 @@ static int state_inner_finite(const quadsym_state_t *s) { return finite3(s->eule
 static int setpoint_finite(const quadsym_setpoint_t *s) {
     return finite3(s->position) && finite3(s->velocity) && finite3(s->acceleration);
 }
+static double norm3(const quadsym_real *v) {
+    return sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+}
+/* the setpoint envelope, from the design: 1 clearly outside (must be BAD_SETPOINT), 0 clearly inside (must not),
+ * -1 within rounding of a bound (either; the C works in quadsym_real) */
+static int setpoint_outside(const quadsym_setpoint_t *sp, const quadsym_state_t *state) {
+    quadsym_real away[3];
+    double ratio[3];
+    int k, close = 0;
+    for (k = 0; k < 3; ++k) away[k] = sp->position[k] - state->position[k];
+    ratio[0] = norm3(sp->velocity) / lim.max_speed;
+    ratio[1] = norm3(sp->acceleration) / lim.max_accel;
+    ratio[2] = norm3(away) / lim.max_distance;
+    for (k = 0; k < 3; ++k) {
+        if (!(ratio[k] <= 1 + 1e3 * TOL)) return 1;
+        if (ratio[k] > 1 - 1e3 * TOL) close = 1;
+    }
+    return close ? -1 : 0;
+}
 static int command_finite(const quadsym_attitude_command_t *c) {
     return isfinite(c->roll) && isfinite(c->pitch) && isfinite(c->yaw) && isfinite(c->thrust) &&
            isfinite(c->vertical_accel);
@@ -175,8 +195,12 @@ static void check_outer(uint32_t st, const quadsym_attitude_command_t *cmd, cons
     if (st & QUADSYM_STATUS_NOT_INITIALIZED) violation("outer: NOT_INITIALIZED on an initialised controller", st);
     if (state_bad != !!(st & QUADSYM_STATUS_BAD_STATE)) violation("outer: BAD_STATE flag wrong", (double)st);
     if (!state_bad) {
-        int sp_bad = !sp || !setpoint_finite(sp);
-        if (sp_bad != !!(st & QUADSYM_STATUS_BAD_SETPOINT)) violation("outer: BAD_SETPOINT flag wrong", (double)st);
+        int sp_bad = !sp || !setpoint_finite(sp) ? 1 : setpoint_outside(sp, state);
+        /* a BAD_OUTPUT step reports only what the wrapper saw (non-finite setpoints), not the law's envelope */
+        if ((st & QUADSYM_STATUS_BAD_OUTPUT) && sp_bad == 1 && sp && setpoint_finite(sp)) sp_bad = -1;
+        if ((st & QUADSYM_STATUS_BAD_OUTPUT) && sp_bad == 0) sp_bad = -1;
+        if (sp_bad >= 0 && sp_bad != !!(st & QUADSYM_STATUS_BAD_SETPOINT))
+            violation("outer: BAD_SETPOINT flag wrong", (double)st);
     }
     if (!command_finite(cmd)) violation("outer: command not finite", (double)cmd->thrust);
     if (cmd->yaw != 0) violation("outer: yaw command not 0", (double)cmd->yaw);
@@ -536,7 +560,9 @@ static int parse(int argc, char **argv, unsigned long long *iterations) {
         double *value;
     } keys[] = {{"tilt=", &lim.tilt},           {"thrust_min=", &lim.thrust_min}, {"thrust_max=", &lim.thrust_max},
                 {"omega_max=", &lim.omega_max}, {"omega_h=", &lim.omega_h},       {"mass=", &lim.mass},
-                {"gravity=", &lim.gravity},     {"att_limit=", &lim.att_limit}};
+                {"gravity=", &lim.gravity},     {"att_limit=", &lim.att_limit},
+                {"max_speed=", &lim.max_speed}, {"max_accel=", &lim.max_accel},
+                {"max_distance=", &lim.max_distance}};
     const int n_keys = (int)(sizeof keys / sizeof keys[0]);
     *iterations = 1000000ULL;
     seed_value = 1;
@@ -565,7 +591,8 @@ static int parse(int argc, char **argv, unsigned long long *iterations) {
     }
     if (got != (1 << n_keys) - 1) {
         fprintf(stderr, "usage: %s iterations=N seed=S tilt= thrust_min= thrust_max= omega_max= omega_h= mass= "
-                        "gravity= att_limit= (every limit required, from the design)\n", argv[0]);
+                        "gravity= att_limit= max_speed= max_accel= max_distance= (every limit required, from "
+                        "the design)\n", argv[0]);
         return -1;
     }
     for (k = 0; k < n_keys; ++k) {
@@ -714,6 +741,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     lim.mass = FUZZ_MASS;
     lim.gravity = FUZZ_GRAVITY;
     lim.att_limit = FUZZ_ATT_LIMIT;
+    lim.max_speed = FUZZ_MAX_SPEED;
+    lim.max_accel = FUZZ_MAX_ACCEL;
+    lim.max_distance = FUZZ_MAX_DISTANCE;
     quadsym_params_default(&defaults);
     compare_defaults();
     if (quadsym_init(&ctrl, NULL) != 0) abort();

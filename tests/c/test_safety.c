@@ -61,10 +61,43 @@ int main(void) {
     CHECK(quadsym_init(&ctrl, &params) == -1, "negative gain refused");
     CHECK(quadsym_init(&ctrl, NULL) == 0, "defaults accepted");
     quadsym_params_default(&params);
-    tilt = params.outer[QUADSYM_N_OUTER_PARAMS - 4];
-    thrust_min = params.outer[QUADSYM_N_OUTER_PARAMS - 3];
-    thrust_max = params.outer[QUADSYM_N_OUTER_PARAMS - 2];
+    /* the outer vector ends with tilt, thrust_min, thrust_max, period, max_speed, max_accel, max_distance */
+    tilt = params.outer[QUADSYM_N_OUTER_PARAMS - 7];
+    thrust_min = params.outer[QUADSYM_N_OUTER_PARAMS - 6];
+    thrust_max = params.outer[QUADSYM_N_OUTER_PARAMS - 5];
     omega_max = params.inner[QUADSYM_N_INNER_PARAMS - 3];
+
+    /* the setpoint envelope (defaults): one corrupted sample is flagged, the last valid position held, the
+     * integrators untouched */
+    hover_state(&s);
+    setpoint_at(&sp, 0, 0, (quadsym_real)0.75);
+    quadsym_reset(&ctrl, &s, &sp);
+    st = quadsym_outer_step(&ctrl, &s, &sp, 1, &cmd);
+    CHECK(!(st & QUADSYM_STATUS_BAD_SETPOINT), "hover setpoint inside the envelope");
+    for (j = 0; j < 3; ++j) {
+        quadsym_real before[3];
+        for (k = 0; k < 3; ++k) {
+            integ_before[k] = ctrl.integ[k];
+            before[k] = ctrl.prev_ref[k];
+        }
+        setpoint_at(&sp, 0, 0, (quadsym_real)0.75);
+        if (j == 0) sp.velocity[2] = -1000;
+        if (j == 1) sp.position[2] = -1000;
+        if (j == 2) sp.velocity[0] = 1000;
+        st = quadsym_outer_step(&ctrl, &s, &sp, 1, &cmd);
+        CHECK((st & QUADSYM_STATUS_BAD_SETPOINT) && finite_command(&cmd), "corrupted setpoint flagged");
+        CHECK(memcmp(before, ctrl.prev_ref, sizeof before) == 0, "corrupted setpoint: last valid position held");
+        CHECK(memcmp(integ_before, ctrl.integ, sizeof integ_before) == 0, "corrupted setpoint: integrators held");
+        CHECK(fabs((double)cmd.roll) < 1e-6 && fabs((double)cmd.pitch) < 1e-6 &&
+              fabs((double)(cmd.thrust - params.outer[0] * params.outer[1])) < 1e-4 * (double)cmd.thrust,
+              "corrupted setpoint: hover command");
+    }
+    /* the saturation checks below use setpoints far outside the envelope: widen it */
+    params.outer[QUADSYM_N_OUTER_PARAMS - 3] = (quadsym_real)1e30;
+    params.outer[QUADSYM_N_OUTER_PARAMS - 2] = (quadsym_real)1e30;
+    params.outer[QUADSYM_N_OUTER_PARAMS - 1] = (quadsym_real)1e30;
+    CHECK(quadsym_init(&ctrl, &params) == 0, "a wide envelope accepted");
+    setpoint_at(&sp, 0, 0, (quadsym_real)0.75);
     quadsym_reset(&ctrl, &s, &sp);
 
     /* hover: level, hover thrust, no flag */
