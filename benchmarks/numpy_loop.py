@@ -109,8 +109,9 @@ class NumpyLoop:
             not ((phi_raw > self.tilt and e[1] < 0) or (phi_raw < -self.tilt and e[1] > 0)),
             not ((thrust > high and e[2] > 0) or (thrust < low and e[2] < 0)),
         ], dtype=float)
-        active = not (x[2] <= 0.01 and clipped <= self.m * self.g)  # on the ground: hold
-        sigma = sigma + period * active * allowed * e
+        active = not (x[2] <= 0.01 and clipped <= self.m * self.g)  # on the ground: hold (z may still go up)
+        ground = np.array([active, active, active or e[2] > 0], dtype=float)
+        sigma = sigma + period * ground * allowed * e
         sigma = sigma - (ref[0:3] - previous_ref - period * ref[3:6] + period**2 / 2 * ref[6:9]) / self.lam
         if active:
             # the integral force K_i (e + lambda sigma), K_i = i m g / lambda, within what the limits allow

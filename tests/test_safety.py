@@ -152,3 +152,67 @@ def test_a_tumbling_flight_is_reported_failed_with_exit_3(quadsym_exe, clean_env
                           env=clean_env, cwd=tmp_path, timeout=300)
     assert done.returncode == 0 and json.loads(done.stdout)["failed"] is False
     assert json.loads(done.stdout)["failures"] == []
+
+
+def _circle_flight(cfg, corrupt=None, backend="python"):
+    """Hover at the start of a circle and follow it for 12 s; ``corrupt`` = (column, value) of sample 300."""
+    from quadsym.sim.run_loop import initial_loop_state, previous_reference, run_loop
+    from quadsym.sim.trajectories import Circle
+
+    t = np.arange(1200) / cfg.rate
+    refs = np.hstack(Circle().evaluate(t))
+    path = refs[:, 0:3].copy()
+    if corrupt is not None:
+        refs[300, corrupt[0]] = corrupt[1]
+    x0 = hover_state(cfg.design.vehicle, tuple(refs[0, 0:3]))
+    if backend == "c":
+        from quadsym.export.c_backend import CController
+
+        controller = CController(cfg)
+        controller.reset(x0, refs[0])
+        return controller.run(x0, refs, np.ones(len(refs))), path, controller
+    s0 = initial_loop_state(cfg, x0, np.zeros(3))
+    s0[28:31] = previous_reference(refs[0], 1.0 / cfg.rate)
+    states, _ = run_loop(cfg, s0, refs)
+    return states[:, 0:16], path, None
+
+
+CORRUPTIONS = {"v_z = -1000 m/s": (5, -1000.0), "z = -1000 m": (2, -1000.0), "v_x = 1000 m/s": (3, 1000.0)}
+
+
+@pytest.mark.parametrize("vehicle", ["ardrone2", "crazyflie"])
+@pytest.mark.parametrize("controller", ["pid", "backstepping"])
+@pytest.mark.parametrize("backend", ["python", "c"])
+def test_one_corrupted_setpoint_sample(vehicle, controller, backend):
+    """Before: v_z = -1000 m/s latched the PID on the ground for 53 s; z = -1000 m put the exact law at -0.04 m
+    with 12 s to recover. Now: airborne throughout, back within 0.1 m of the path within 5 s (here at once:
+    the sample is outside the setpoint envelope and not flown), Python and the exported C alike."""
+    from quadsym.sim.closed_loop import LoopConfig
+
+    cfg = LoopConfig(preset(vehicle), controller)
+    for name, corruption in CORRUPTIONS.items():
+        x, path, c = _circle_flight(cfg, corruption, backend)
+        assert x[:, 2].min() > 0.5, name
+        error = np.linalg.norm(x[:, 0:3] - path, axis=1)
+        assert error[300 + 500:].max() <= 0.1, name
+        if c is not None:
+            assert c.status & 0x200, name  # QUADSYM_STATUS_BAD_SETPOINT
+    if backend == "c":  # the same flight, bit for bit, as the CasADi loop
+        for corruption in CORRUPTIONS.values():
+            python, _, _ = _circle_flight(cfg, corruption, "python")
+            c_flight, _, _ = _circle_flight(cfg, corruption, "c")
+            np.testing.assert_array_equal(python, c_flight)
+
+
+@pytest.mark.parametrize("name", list(CORRUPTIONS))
+def test_corrupted_sample_without_the_envelope_exact_law(name):
+    """With the envelope opened (1e9), the exact law rides the sample out on its anti-windup alone: the z
+    integrator does not run while f_z is floored and unwinds once off the limit."""
+    from quadsym.sim.closed_loop import LoopConfig
+
+    cfg = LoopConfig(preset("crazyflie"), "backstepping", max_setpoint_speed=1e9, max_setpoint_accel=1e9,
+                     max_setpoint_distance=1e9)
+    x, path, _ = _circle_flight(cfg, CORRUPTIONS[name])
+    assert x[:, 2].min() > 0.5
+    error = np.linalg.norm(x[:, 0:3] - path, axis=1)
+    assert error[300 + 500:].max() <= 0.1

@@ -417,17 +417,19 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
     law = _outer_law(cfg, measured, ref, integ, q)
     cmd, rate_of_integral, hold = law["cmd"], law["rate"], law["unclipped"]
     # on the ground (at most GROUND_HEIGHT up, thrust not above the weight) the ground, not the law, holds
-    # the vehicle: the integrator would only wind up against it
+    # the vehicle: the integrators would only wind up against it. The ground is a lower limit of z: the z
+    # integrator may still integrate up (towards lift-off; frozen it could hold a vehicle down for good)
     grounded = ca.logic_and(measured[2] <= GROUND_HEIGHT, cmd[3] <= q["m"] * q["g"])
-    active = active * (1 - grounded)
-    integ_next = integ + active * period * law["allowed"] * rate_of_integral
+    up = rate_of_integral[2] > 0
+    allowed = law["allowed"] * ca.vertcat(1 - grounded, 1 - grounded, 1 - grounded * (1 - up))
+    integ_next = integ + active * period * allowed * rate_of_integral
     if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
         # the part of the reference's step that its velocity and acceleration do not explain: on a smooth
         # path xi_d(k-1) = xi_d(k) - T xi_dot_d(k) + T^2/2 xi_ddot_d(k) - O(T^3), so this is zero to O(T^3)
         # (without the T^2 term it is off by T^2 xi_ddot_d / 2 every period and sigma drifts)
         jump = ref[0:3] - previous_ref - period * ref[3:6] + period**2 / 2 * ref[6:9]
         integ_next = integ_next - jump / lam
-    integ_next = _bounded_integrator(cfg, integ_next, ref[0:3] - measured[0:3], q, lam, active)
+    integ_next = _bounded_integrator(cfg, integ_next, ref[0:3] - measured[0:3], q, lam, active * (1 - grounded))
     return cmd, integ_next, hold, {"reference": ref[0:3], "bad_setpoint": 1 - valid}
 
 
