@@ -66,14 +66,37 @@ def test_mission_goes_through_the_modes():
 
 
 def test_printed_pid_overshoots_goal_points_and_compensated_does_not():
-    """Fig. 12: a 2.8 m step. The PID as printed overshoots; with the jump compensation it behaves like backstepping."""
+    """Fig. 12: a 2.8 m step, as the paper flew it (the mission now moves along a segment instead). The PID as
+    printed overshoots; with the jump compensation it behaves like backstepping."""
+    from quadsym.sim.closed_loop import LoopConfig
+    from quadsym.sim.metrics import overshoot
+    from quadsym.sim.plant import hover_state
+    from quadsym.sim.run_loop import initial_loop_state, run_loop
+
     design = preset("ardrone2")
-    printed = scenario_metrics(simulate(design, "waypoints", "pid", reference_jumps="ignore"), "waypoints")
-    derived = scenario_metrics(simulate(design, "waypoints", "pid"), "waypoints")
-    exact = scenario_metrics(simulate(design, "waypoints", "backstepping"), "waypoints")
-    assert printed["overshoot_m"] > 0.2 * 2.8
-    assert derived["overshoot_m"] < 0.1 and exact["overshoot_m"] < 0.1
-    assert abs(derived["overshoot_m"] - exact["overshoot_m"]) < 0.02
+    start, goal = (-1.0, -1.0, 0.75), (1.0, 1.0, 0.75)
+    refs = np.tile([*goal, 0, 0, 0, 0, 0, 0], (800, 1))
+    runs = {}
+    for controller, jumps in [("pid", "ignore"), ("pid", "compensate"), ("backstepping", "compensate")]:
+        cfg = LoopConfig(design, controller, reference_jumps=jumps)
+        s = initial_loop_state(cfg, hover_state(design.vehicle, start), np.zeros(3))
+        states, _ = run_loop(cfg, s, refs)
+        runs[(controller, jumps)] = overshoot(states[:, 0:3], start, goal)
+    printed, derived, exact = runs[("pid", "ignore")], runs[("pid", "compensate")], runs[("backstepping", "compensate")]
+    assert printed > 0.2 * 2.8
+    assert derived < 0.1 and exact < 0.1
+    assert abs(derived - exact) < 0.02
+
+
+def test_goal_point_missions_move_along_segments():
+    """The way-point missions flown from the ground: the goals are reached along cubic segments, without
+    overshoot, the vehicle within pi/6 (the crazyflie's went to 1.04 rad on the steps)."""
+    for name in ("ardrone2", "crazyflie"):
+        for scenario in ("waypoints", "square"):
+            result = simulate(preset(name), scenario, "pid")
+            metrics = scenario_metrics(result, scenario)
+            assert metrics["max_tilt_rad"] < math.pi / 6 and not result.failed, (name, scenario)
+            assert metrics["overshoot_m"] < 0.05, (name, scenario)
 
 
 def test_noise_and_packet_loss_keep_flying():

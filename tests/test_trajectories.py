@@ -106,11 +106,29 @@ def test_goal_points_hold_and_jump(rng):
     np.testing.assert_array_equal(after, points[2])
 
 
-def test_waypoints_scenario_jumps_every_eight_seconds():
-    goals = tr.scenario_trajectory("waypoints")
-    pos = goals.evaluate([0.0, 7.99, 8.01, 15.99, 16.01, 30.0])[0]
+def test_goal_points_without_blend_jump_every_hold():
     z = tr.PAPER_ALTITUDE
+    goals = tr.GoalPoints([(0, 0, z), (-1, -1, z), (1, 1, z)], hold=8.0)
+    pos = goals.evaluate([0.0, 7.99, 8.01, 15.99, 16.01, 30.0])[0]
     np.testing.assert_allclose(pos, [(0, 0, z), (0, 0, z), (-1, -1, z), (-1, -1, z), (1, 1, z), (1, 1, z)])
+
+
+def test_waypoints_scenario_moves_along_cubic_segments():
+    """Each move is p0 + (p1 - p0)(3 s^2 - 2 s^3), s = tau / T: written out here, not from the code."""
+    goals = tr.scenario_trajectory("waypoints")
+    z, T = tr.PAPER_ALTITUDE, tr.WAYPOINT_BLEND
+    p0, p1 = np.array([-1.0, -1.0, z]), np.array([1.0, 1.0, z])
+    for tau in np.linspace(0.0, T, 13)[:-1]:  # at T the goal is held: speed and acceleration 0
+        s = tau / T
+        pos, vel, acc = (v[0] for v in goals.evaluate([16.0 + tau]))
+        np.testing.assert_allclose(pos, p0 + (p1 - p0) * (3 * s**2 - 2 * s**3), atol=1e-12)
+        np.testing.assert_allclose(vel, (p1 - p0) * (6 * s - 6 * s**2) / T, atol=1e-12)
+        np.testing.assert_allclose(acc, (p1 - p0) * (6 - 12 * s) / T**2, atol=1e-12)
+    pos = goals.evaluate([0.0, 7.99, 8.0 + T, 15.99, 16.0 + T, 30.0])[0]
+    np.testing.assert_allclose(pos, [(0, 0, z), (0, 0, z), (-1, -1, z), (-1, -1, z), (1, 1, z), (1, 1, z)],
+                               atol=1e-12)
+    with pytest.raises(ParameterError):
+        tr.GoalPoints([(0, 0, z)], hold=1.0, blend=2.0)
 
 
 def test_goal_points_reject_bad_points():
@@ -264,4 +282,4 @@ def test_unknown_scenario_is_a_parameter_error():
     for name in tr.SCENARIOS:
         pos, vel, acc = tr.scenario_trajectory(name).evaluate([0.0, 1.0])
         assert pos.shape == vel.shape == acc.shape == (2, 3)
-        np.testing.assert_allclose(pos[0], [0, 0, tr.PAPER_ALTITUDE] if name != "square" else [0.5, 0, tr.PAPER_ALTITUDE])
+        np.testing.assert_allclose(pos[0], [0, 0, tr.PAPER_ALTITUDE])  # every scenario starts at the hover point

@@ -14,6 +14,8 @@ from quadsym.common.errors import ParameterError
 __all__ = [
     "PAPER_PERIOD",
     "PAPER_ALTITUDE",
+    "WAYPOINT_BLEND",
+    "SQUARE_BLEND",
     "Trajectory",
     "Hover",
     "Circle",
@@ -193,19 +195,40 @@ class GoalPoints(Trajectory):
         Goal points (m), in order; at least one.
     hold : float
         Time each point is held (s); the last one is held for ever.
+    blend : float, optional
+        0 (the default): the reference steps from goal to goal, as in the
+        paper's Figs. 12-13. > 0: at the start of each goal's hold the
+        reference moves to it from the previous goal along the cubic segment
+        of (52) with zero velocity at both ends, taking ``blend`` seconds
+        (at most ``hold``): peak speed 1.5 D / blend and acceleration
+        6 D / blend^2 for a distance D, so that the attitude a step would
+        demand at once is spread over the segment.
+    start : 3-vector, optional
+        Where the reference is before the first goal (m); with ``blend`` > 0
+        the first goal is reached from it along a segment too. Default: the
+        first goal is where the path starts.
 
     Raises
     ------
     ParameterError
-        If ``points`` is not a list of finite 3-D points or ``hold`` is not > 0.
+        If ``points`` is not a list of finite 3-D points, ``hold`` is not > 0
+        or ``blend`` is not in [0, hold].
     """
 
-    def __init__(self, points, hold):
+    def __init__(self, points, hold, blend=0.0, start=None):
         self.points = np.asarray(points, dtype=float)
         if self.points.ndim != 2 or self.points.shape[1] != 3 or len(self.points) < 1 or not np.all(
                 np.isfinite(self.points)):
             raise ParameterError("points", points, "a list of finite 3-D points")
         self.hold = _positive("hold", hold, "s")
+        try:
+            blend = float(blend)
+        except (TypeError, ValueError):
+            raise ParameterError("blend", blend, f"a number in [0, {self.hold:g}] (s)") from None
+        if not 0.0 <= blend <= self.hold:
+            raise ParameterError("blend", blend, f"a number in [0, {self.hold:g}] (s)")
+        self.blend = blend
+        self.start = self.points[0].copy() if start is None else np.asarray(_point("start", start), dtype=float)
         self.duration = self.hold * len(self.points)
 
     def index(self, t):
@@ -225,7 +248,19 @@ class GoalPoints(Trajectory):
         return np.clip(np.floor(_times(t) / self.hold + 1e-9).astype(int), 0, len(self.points) - 1)
 
     def _evaluate(self, t):
-        return self.points[self.index(t)], np.zeros((t.size, 3)), np.zeros((t.size, 3))
+        k = self.index(t)
+        pos, vel, acc = self.points[k].copy(), np.zeros((t.size, 3)), np.zeros((t.size, 3))
+        if self.blend > 0:
+            tau = t - k * self.hold
+            moving = tau < self.blend
+            if moving.any():
+                j, tau = k[moving], tau[moving][:, None]
+                before = np.vstack([self.start, self.points])[j]  # the previous goal, or the start
+                a, b, c, d = hermite_coefficients(before, self.points[j], 0.0, 0.0, self.blend)
+                pos[moving] = a + b * tau + c * tau**2 + d * tau**3
+                vel[moving] = b + 2 * c * tau + 3 * d * tau**2
+                acc[moving] = 2 * c + 6 * d * tau
+        return pos, vel, acc
 
 
 def hermite_coefficients(p0, p1, v0, v1, duration):
@@ -368,14 +403,24 @@ def square_goal_points(side=1.0, spacing=0.5, altitude=PAPER_ALTITUDE):
 #: Scenario names of ``quadsym simulate``.
 SCENARIOS = ("hover", "circle", "figure8", "waypoints", "square")
 
+#: Time (s) the way-point missions take to move to a goal, along the cubic segment of (52) (zero speed at
+#: both ends). The paper flew steps (Figs. 12-13); a step asks the attitude loop for the whole tilt at once,
+#: and the crazyflie's went to 1.04 rad against a 0.52 rad command (its step response overshoots). Over 3 s
+#: the 2.8 m way-point move needs at most 6 D / T^2 = 1.9 m/s^2 (0.19 rad), over 2 s the 0.5 m square
+#: steps 0.75 m/s^2, leaving each goal held 5 s and 0.5 s.
+WAYPOINT_BLEND = 3.0
+SQUARE_BLEND = 2.0
+
 
 def scenario_trajectory(name):
     """The trajectory flown in PATH_TRACK for a scenario (starting where the vehicle hovers, (0, 0, 0.75)).
 
     - ``hover``: hold (0, 0, 0.75).
     - ``circle``, ``figure8``: one lap of period 4 pi s, radius / amplitude 1 m.
-    - ``waypoints``: (0, 0, 0.75) -> (-1, -1, 0.75) -> (1, 1, 0.75), 8 s each (Fig. 12).
-    - ``square``: goal points 0.5 m apart around a 1 m square, 2.5 s each (Fig. 13).
+    - ``waypoints``: (0, 0, 0.75) -> (-1, -1, 0.75) -> (1, 1, 0.75), 8 s each (Fig. 12), each move
+      along a cubic segment of :data:`WAYPOINT_BLEND` s.
+    - ``square``: goal points 0.5 m apart around a 1 m square, 2.5 s each (Fig. 13), each move along a
+      cubic segment of :data:`SQUARE_BLEND` s.
 
     Parameters
     ----------
@@ -399,7 +444,8 @@ def scenario_trajectory(name):
     if name == "figure8":
         return FigureEight()
     if name == "waypoints":
-        return GoalPoints([(0, 0, PAPER_ALTITUDE), (-1, -1, PAPER_ALTITUDE), (1, 1, PAPER_ALTITUDE)], hold=8.0)
+        return GoalPoints([(0, 0, PAPER_ALTITUDE), (-1, -1, PAPER_ALTITUDE), (1, 1, PAPER_ALTITUDE)], hold=8.0,
+                          blend=WAYPOINT_BLEND)
     if name == "square":
-        return GoalPoints(square_goal_points(), hold=2.5)
+        return GoalPoints(square_goal_points(), hold=2.5, blend=SQUARE_BLEND, start=(0, 0, PAPER_ALTITUDE))
     raise ParameterError("scenario", name, "one of " + ", ".join(SCENARIOS))
