@@ -216,3 +216,15 @@ def test_corrupted_sample_without_the_envelope_exact_law(name):
     assert x[:, 2].min() > 0.5
     error = np.linalg.norm(x[:, 0:3] - path, axis=1)
     assert error[300 + 500:].max() <= 0.1
+
+
+def test_crazyflie_preset_passes_its_certificate():
+    """The crazyflie's certificate failed on the way-points (attitude 1.04 rad against a 0.52 rad command); with the
+    goals reached along segments every claim holds, the tilt ones on the vehicle's attitude and no flight fails."""
+    from quadsym.verify.certificate import certify
+
+    cert = certify(preset("crazyflie"))
+    failed = [c.name for c in cert.claims if not c.passed]
+    assert failed == []
+    assert any("the vehicle's |phi|, |theta|" in c.name for c in cert.claims)
+    assert sum("does not fail" in c.name for c in cert.claims) == 5
