@@ -228,3 +228,47 @@ def test_crazyflie_preset_passes_its_certificate():
     assert failed == []
     assert any("the vehicle's |phi|, |theta|" in c.name for c in cert.claims)
     assert sum("does not fail" in c.name for c in cert.claims) == 5
+
+
+def test_jump_estimate_is_third_order_on_a_smooth_path():
+    """The PID's jump estimate on a circle written out here (not quadsym's trajectory): xi_d(k) - xi_d(k-1) -
+    T xi_dot_d(k) + T^2/2 xi_ddot_d(k) = T^3/6 jerk + O(T^4); without the T^2 term it was T^2/2 |xi_ddot_d|
+    every period. Disarmed, the outer Function moves sigma by -jump/lambda and nothing else."""
+    from quadsym.export.functions import export_functions, outer_vector
+    from quadsym.sim.closed_loop import LoopConfig
+
+    design = preset("ardrone2")
+    cfg = LoopConfig(design, "pid")
+    outer = export_functions(cfg)["outer"]
+    prm = outer_vector(cfg)
+    lam = np.array([a.lam for a in design.axes.values()])
+    T, radius, omega = 1.0 / cfg.rate, 1.0, 2 * math.pi / (4 * math.pi)
+
+    def circle(t):
+        c, s = math.cos(omega * t), math.sin(omega * t)
+        return np.array([radius * s, radius * (1 - c), 0.75, radius * omega * c, radius * omega * s, 0.0,
+                         -radius * omega**2 * s, radius * omega**2 * c, 0.0])
+
+    sigma = np.zeros(3)
+    jerk = radius * omega**3
+    for k in range(1, 200):
+        ref, before = circle(k * T), circle((k - 1) * T)
+        meas = np.concatenate([ref[0:3], ref[3:6]])
+        _, sigma_next, _, _ = outer(meas, ref, sigma, before[0:3], 0.0, prm)
+        jump = -(np.array(sigma_next).ravel() - sigma) * lam
+        assert np.linalg.norm(jump) <= 1.01 * T**3 * jerk / 6 + 1e-15
+        assert np.linalg.norm(jump) < 0.01 * T**2 * radius * omega**2 / 2  # what the old estimate was off by
+        sigma = np.array(sigma_next).ravel()
+
+
+def test_pid_and_backstepping_err_percent_agree():
+    """Before: 1.16 % (circle) and 0.90 % (figure-8) apart on the default design; now within 0.5 % and 0.3 %.
+    What is left is the PID's small-angle attitude (22)-(23): with theta_d = atan2(a_x, g + a_z) (measured
+    while developing) they are 0.12 % and 0.05 % apart."""
+    from quadsym.sim.scenario_metrics import scenario_metrics
+
+    design = preset("ardrone2")
+    for scenario, bound in (("circle", 0.005), ("figure8", 0.003)):
+        err = {c: scenario_metrics(simulate(design, scenario, c), scenario)["err_percent"]
+               for c in ("pid", "backstepping")}
+        assert abs(err["pid"] - err["backstepping"]) <= bound * err["backstepping"], (scenario, err)
