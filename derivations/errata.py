@@ -228,12 +228,12 @@ ERRATA = (
             "grows with lambda: between goal points xi_dot_d = 0, so D acts on the measured velocity, and the "
             "step loop from m s^2 X = u is X/X_d = lam (2 zeta wn s + wn^2)/((s + lam)(s^2 + 2 zeta wn s + wn^2)): "
             "2.7 / 8.5 / 15.5 % (x axis) for lambda = zeta wn / 1.0 / 1.5; on the 2.83 m step of Fig. 12 "
-            "0.058 / 0.226 / 0.412 m by the linear loop with the designed attitude PID, 0.054 / 0.222 / 0.418 m "
+            "0.058 / 0.226 / 0.412 m by the linear loop with the designed attitude PID, 0.053 / 0.219 / 0.410 m "
             "simulated. The PID as printed, integrating e alone, with D on the measured velocity as flown, has "
             "X/X_d = (gP s + gI)/(s^3 + gD s^2 + gP s + gI) and overshoots a step by 36.5 % (x; 36.9 % y), not "
             "'about 30 %' (29.4 % is the loop with D on the error, (gD s^2 + gP s + gI)/(...), which is not how "
             "it is flown); on the 2.83 m step: 1.04 m linear (perfect attitude), 0.98 m linear with the attitude "
-            "PID, 0.988 m simulated without the tilt limit and 0.918 m with it. The tilt limit (pi/6, integrator "
+            "PID, 0.972 m simulated without the tilt limit and 0.908 m with it. The tilt limit (pi/6, integrator "
             "held while clipped) makes the large step's overshoot smaller, not worse"
         ),
         why=(

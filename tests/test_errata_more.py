@@ -210,7 +210,7 @@ def test_derived_step_loop_equals_backstepping_error_dynamics():
 
 def test_flown_waypoint_reference_has_no_velocity():
     """Between goal points xi_dot_d = 0, so the PID's D term acts on the measured velocity alone."""
-    traj = scenario_trajectory("waypoints")
+    traj = scenario_trajectory("waypoints_step")
     _, velocity, acceleration = traj.evaluate(np.linspace(0.0, traj.duration, 97))
     assert not np.any(velocity) and not np.any(acceleration)
 
@@ -253,13 +253,13 @@ def _predicted_overshoot(design, kind, with_attitude=True, step=LARGE_STEP):
 
 
 def test_tilt_limit_reduces_the_printed_pid_overshoot():
-    """Simulated: 0.988 m without the tilt limit, 0.918 m with it; the linear loop predicts 0.98 m (no limit)."""
+    """Simulated: 0.972 m without the tilt limit, 0.908 m with it; the linear loop predicts 0.98 m (no limit)."""
     design = preset("ardrone2")
-    limited = scenario_metrics(simulate(design, "waypoints", "pid", reference_jumps="ignore"), "waypoints")
-    free = scenario_metrics(simulate(design, "waypoints", "pid", reference_jumps="ignore", tilt_limit=None),
-                            "waypoints")
-    assert limited["overshoot_m"] == pytest.approx(0.918, abs=0.005)
-    assert free["overshoot_m"] == pytest.approx(0.988, abs=0.005)
+    limited = scenario_metrics(simulate(design, "waypoints_step", "pid", reference_jumps="ignore"), "waypoints_step")
+    free = scenario_metrics(simulate(design, "waypoints_step", "pid", reference_jumps="ignore", tilt_limit=None),
+                            "waypoints_step")
+    assert limited["overshoot_m"] == pytest.approx(0.908, abs=0.005)
+    assert free["overshoot_m"] == pytest.approx(0.972, abs=0.005)
     assert limited["overshoot_m"] < free["overshoot_m"] - 0.05  # the limit makes it smaller, not worse
     predicted = _predicted_overshoot(design, "printed")
     assert predicted == pytest.approx(0.981, abs=0.005)
@@ -277,10 +277,10 @@ def test_derived_pid_overshoot_depends_on_lambda(lam):
     """Simulated way-point overshoot of the derived PID vs the linear prediction, for lambda = zeta wn, 1, 1.5."""
     base = preset("ardrone2")
     design = base if lam is None else base.with_overrides(lam=[lam] * 3)
-    simulated = scenario_metrics(simulate(design, "waypoints", "pid"), "waypoints")["overshoot_m"]
+    simulated = scenario_metrics(simulate(design, "waypoints_step", "pid"), "waypoints_step")["overshoot_m"]
     predicted = _predicted_overshoot(design, "derived")
     assert simulated == pytest.approx(predicted, abs=OVERSHOOT_TOLERANCE_M)
-    expected = {None: (0.054, 0.058, 0.074), 1.0: (0.222, 0.226, 0.254), 1.5: (0.418, 0.412, 0.449)}[lam]
+    expected = {None: (0.053, 0.058, 0.074), 1.0: (0.219, 0.226, 0.254), 1.5: (0.410, 0.412, 0.449)}[lam]
     assert simulated == pytest.approx(expected[0], abs=0.005)
     assert predicted == pytest.approx(expected[1], abs=0.005)
     assert _predicted_overshoot(design, "derived", with_attitude=False) == pytest.approx(expected[2], abs=0.005)

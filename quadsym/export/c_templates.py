@@ -61,7 +61,9 @@ extern "C" {
 #define QUADSYM_STATUS_THRUST_LIMITED  0x004u /* thrust clipped to [thrust_min, thrust_max]; z integrator held */
 #define QUADSYM_STATUS_FZ_FLOOR        0x008u /* backstepping: f_z below its floor, raised (never NaN) */
 #define QUADSYM_STATUS_BAD_STATE       0x100u /* NaN/Inf in the state: safe output, memory unchanged */
-#define QUADSYM_STATUS_BAD_SETPOINT    0x200u /* NaN/Inf in the setpoint: the last valid position is held */
+#define QUADSYM_STATUS_BAD_SETPOINT    0x200u /* NaN/Inf in the setpoint, or outside the envelope (speed,
+                                                     acceleration, distance from the vehicle): the last valid
+                                                     position is held */
 #define QUADSYM_STATUS_BAD_COMMAND     0x400u /* NaN/Inf attitude command given to the inner loop */
 #define QUADSYM_STATUS_NOT_INITIALIZED 0x800u /* quadsym_init() not called or failed */
 #define QUADSYM_STATUS_BAD_OUTPUT      0x1000u /* the law produced a non-finite value: safe output */
@@ -157,6 +159,7 @@ static const quadsym_real quadsym_default_inner[QUADSYM_N_INNER_PARAMS] = {$inne
 #define P_M 0
 #define P_G 1
 #define P_LAM 2
+#define P_PERIOD $period_index
 #define I_OMEGA_H $omega_h_index
 
 void quadsym_params_default(quadsym_params_t *params) {
@@ -226,6 +229,13 @@ void quadsym_reset(quadsym_controller_t *ctrl, const quadsym_state_t *state, con
 #endif
         /* memory must stay finite whatever reset is given: else every later step is a BAD_OUTPUT */
         ctrl->prev_ref[k] = setpoint_ok ? setpoint->position[k] : state_ok ? state->position[k] : 0;
+        if (setpoint_ok && isfinite(setpoint->velocity[k]) && isfinite(setpoint->acceleration[k])) {
+            /* where a smooth reference was one period before: no spurious jump of -T v on a moving one */
+            const quadsym_real T = ctrl->params.outer[P_PERIOD];
+            const quadsym_real before = setpoint->position[k] - T * setpoint->velocity[k]
+                                        + T * T / 2 * setpoint->acceleration[k];
+            if (isfinite(before)) ctrl->prev_ref[k] = before;
+        }
         ctrl->att_int[k] = 0;
     }
     safe_command(ctrl, &ctrl->held);
@@ -233,7 +243,7 @@ void quadsym_reset(quadsym_controller_t *ctrl, const quadsym_state_t *state, con
 
 uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *state,
                             const quadsym_setpoint_t *setpoint, int armed, quadsym_attitude_command_t *command) {
-    quadsym_real meas[6], ref[9], cmd[5], integ_next[3], status = 0, armed_r = armed ? 1 : 0;
+    quadsym_real meas[6], ref[9], cmd[5], integ_next[3], prev_next[3], status = 0, armed_r = armed ? 1 : 0;
     uint32_t flags = 0;
     int k;
     if (!ctrl || !ctrl->initialized || !command) {
@@ -277,6 +287,7 @@ uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *s
     ctrl->res[0] = cmd;
     ctrl->res[1] = integ_next;
     ctrl->res[2] = &status;
+    ctrl->res[3] = prev_next;
     quadsym_outer(ctrl->arg, ctrl->res, ctrl->iw, ctrl->w, 0);
     if (!all_finite(cmd, 5) || !all_finite(integ_next, 3)) {
         safe_command(ctrl, command);
@@ -287,7 +298,8 @@ uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *s
     flags |= (uint32_t)(status + (quadsym_real)0.5);
     for (k = 0; k < 3; ++k) {
         ctrl->integ[k] = integ_next[k];
-        ctrl->prev_ref[k] = ref[k];
+        /* the reference flown (prev_next): after a BAD_SETPOINT the held one, kept bit for bit */
+        if (!(flags & QUADSYM_STATUS_BAD_SETPOINT)) ctrl->prev_ref[k] = ref[k];
     }
     command->roll = cmd[0];
     command->pitch = cmd[1];

@@ -19,7 +19,7 @@ from quadsym.common.errors import ParameterError
 from quadsym.common.progress import bar
 from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, LoopConfig
 from quadsym.sim.plant import STATE_SIZE, hover_state
-from quadsym.sim.run_loop import initial_loop_state, run_loop
+from quadsym.sim.run_loop import initial_loop_state, previous_reference, run_loop
 
 __all__ = ["TRACK_START", "SimulationResult", "simulate"]
 
@@ -53,6 +53,9 @@ class SimulationResult:
         The flight-mode machine's history.
     integrator : (n, 3) array
         The outer law's integrator (rho or sigma) at each sample.
+    failures : list of Failure
+        What :func:`quadsym.sim.failures.detect_failures` found in the flight
+        (tilt, flip, ground strike, fly-away, rotor saturation); empty if none.
     """
 
     t: np.ndarray
@@ -65,6 +68,12 @@ class SimulationResult:
     wall_time_s: float
     transitions: list = field(default_factory=list)
     integrator: np.ndarray = None
+    failures: list = field(default_factory=list)
+
+    @property
+    def failed(self):
+        """True when the flight failed (:attr:`failures` is not empty)."""
+        return bool(self.failures)
 
     @property
     def position(self):
@@ -205,9 +214,9 @@ def _start_integrator(mission, s, refs):
     lam = np.array([ax.lam for ax in mission.cfg.design.axes.values()])
     e0 = refs[0, 0:3] - s[0:3]
     s[19:22] = -e0 / lam if mission.controller == "pid" else 0.0
-    s[28:31] = refs[0, 0:3]
+    s[28:31] = previous_reference(refs[0], mission.period)  # no spurious jump on a moving reference
     if mission.c_controller is not None:
-        mission.c_controller.reset(s[:STATE_SIZE], refs[0, 0:3])
+        mission.c_controller.reset(s[:STATE_SIZE], refs[0])
 
 
 def _fly_chunk(mission, log, s, refs, motors, k, compiled):
@@ -249,11 +258,17 @@ class _FlightLog:
         first[0, 0:3] = mission.x0[0:3]
         reference = np.vstack([first, np.asarray(self.ref)])
         command = np.vstack([np.asarray(self.cmd), np.asarray(self.cmd[-1]).reshape(1, -1)])
+        from quadsym.sim.failures import detect_failures
+
+        t, state, mode = np.asarray(self.t), np.asarray(self.x), [self.mode[0]] + self.mode
+        cfg = mission.cfg
+        failures = detect_failures(t, state, reference, mode, cfg.tilt_limit, cfg.plant_vehicle.max_rotor_speed,
+                                   mission.period)
         return SimulationResult(
-            t=np.asarray(self.t), state=np.asarray(self.x), reference=reference, command=command,
-            mode=[self.mode[0]] + self.mode, track_window=(mission.track_start, min(mission.end, mission.duration)),
-            config=mission.cfg, wall_time_s=self.wall, transitions=list(mission.fsm.history),
-            integrator=np.asarray(self.integrator),
+            t=t, state=state, reference=reference, command=command,
+            mode=mode, track_window=(mission.track_start, min(mission.end, mission.duration)),
+            config=cfg, wall_time_s=self.wall, transitions=list(mission.fsm.history),
+            integrator=np.asarray(self.integrator), failures=failures,
         )
 
 

@@ -17,7 +17,8 @@ of the reference (a new goal point) changes e but not int r, so after it the
 two laws differ by K_i times the jump, which is what makes a PID overshoot
 goal-point steps. With ``reference_jumps="compensate"`` (the default) the PID
 removes jump/lambda from sigma, the same re-initialisation as at start-up,
-and stays equal to the backstepping law to O(T^2); ``"ignore"`` is the PID
+and stays equal to the backstepping law to O(T^3) per period (the jump is what
+xi_d(k) - xi_d(k-1) has beyond T xi_dot_d(k) - T^2/2 xi_ddot_d(k)); ``"ignore"`` is the PID
 as printed, integrating e and nothing else.
 Per-period inputs: reference (9: xi_d, xi_dot_d, xi_ddot_d), measurement
 noise (6), packet dropped (1: 0 arrived, 1 lost, 2 position link down),
@@ -44,7 +45,7 @@ from quadsym.common.docs import shared_doc
 
 __all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
            "inner_parameters", "outer_parameters", "outer_update", "inner_update", "outer_period_function",
-           "ATTITUDE_INTEGRAL_LIMIT"]
+           "ATTITUDE_INTEGRAL_LIMIT", "GROUND_HEIGHT"]
 
 #: Parameters of the loop's functions, documented alike (``quadsym.common.docs``).
 LOOP_DOCS = {
@@ -61,6 +62,10 @@ LOOP_DOCS = {
 LOOP_STATE_SIZE = STATE_SIZE + 3 + 3 + 6 + 3
 REFERENCE_SIZE = 9
 COMMAND_SIZE = 5
+
+#: Height (m) up to which the vehicle counts as on the ground for the outer integrator: it holds while
+#: the vehicle is this low and the thrust is not above its weight.
+GROUND_HEIGHT = 0.01
 
 #: Attitude integrators are clamped to this magnitude (rad s): anti-windup while on the ground
 #: or saturated.
@@ -97,10 +102,18 @@ class LoopConfig:
         What the simulated vehicle has that the design does not know
         (``quadsym.sim.faults``): the plant is built with them, the controller
         never. Default none.
+    max_setpoint_speed, max_setpoint_accel, max_setpoint_distance : float
+        The setpoint envelope: a reference faster than this (m/s, default 10),
+        accelerating harder (m/s^2, default 20, about 2 g) or farther from the
+        measured position (m, default 5) is BAD_SETPOINT and not flown: the
+        last valid reference position is held, at rest. A corrupted sample
+        (a sign or unit error, -1000 m/s) then costs nothing; every scenario
+        is well inside (the way-point step is 2.8 m, the paths <= 1 m/s).
     """
 
     def __init__(self, design, controller="pid", rate=100.0, inner_rate=500.0, mixer="exact", motor_lag=True,
-                 tilt_limit=math.pi / 6, reference_jumps="compensate", faults=None):
+                 tilt_limit=math.pi / 6, reference_jumps="compensate", faults=None, max_setpoint_speed=10.0,
+                 max_setpoint_accel=20.0, max_setpoint_distance=5.0):
         from quadsym.sim.faults import NO_FAULTS, Faults
         from quadsym.design.params import Design
         from quadsym.common.checks import positive as _positive
@@ -144,6 +157,9 @@ class LoopConfig:
         if not isinstance(faults, Faults):
             raise ParameterError("faults", faults, "a quadsym.sim.faults.Faults or None")
         self.faults = faults
+        self.max_setpoint_speed = _positive("max_setpoint_speed", max_setpoint_speed, "m/s")
+        self.max_setpoint_accel = _positive("max_setpoint_accel", max_setpoint_accel, "m/s^2")
+        self.max_setpoint_distance = _positive("max_setpoint_distance", max_setpoint_distance, "m")
 
     @property
     def plant_vehicle(self):
@@ -152,7 +168,8 @@ class LoopConfig:
 
     def _key(self):
         return (self.design, self.controller, self.rate, self.inner_rate, self.mixer, self.motor_lag, self.tilt_limit,
-                self.reference_jumps, self.faults)
+                self.reference_jumps, self.faults, self.max_setpoint_speed, self.max_setpoint_accel,
+                self.max_setpoint_distance)
 
     def __hash__(self):
         return hash(self._key())
@@ -196,15 +213,21 @@ def outer_parameters(cfg):
     Returns
     -------
     dict
-        The law's gains (``quadsym.laws.tracker_params``), ``lam`` (1/s, per axis),
-        ``tilt`` (rad; inf without a limit), ``thrust_min`` and ``thrust_max`` (N).
+        The law's gains (``quadsym.laws.tracker_params``; ``ki`` (kg/s^2) for both laws,
+        it bounds the integrator), ``lam`` (1/s, per axis), ``tilt`` (rad; inf without a
+        limit), ``thrust_min`` and ``thrust_max`` (N), the setpoint envelope ``max_speed``
+        (m/s), ``max_accel`` (m/s^2), ``max_distance`` (m).
     """
+    from quadsym.design.gains import design_gains
+
     law = tracker_parameters(cfg.design, cfg.controller)
     lam = [ax.lam for ax in cfg.design.axes.values()]
     tilt = cfg.tilt_limit if cfg.tilt_limit is not None else math.inf
     v = cfg.design.vehicle
-    return {**law, "lam": lam, "tilt": tilt, "thrust_min": DEFAULT_FZ_MIN_RATIO * v.mass * v.gravity,
-            "thrust_max": 4 * v.thrust_factor * v.max_rotor_speed**2}
+    return {"ki": design_gains(cfg.design).vector("ki"), **law, "lam": lam, "tilt": tilt,
+            "thrust_min": DEFAULT_FZ_MIN_RATIO * v.mass * v.gravity,
+            "thrust_max": 4 * v.thrust_factor * v.max_rotor_speed**2, "max_speed": cfg.max_setpoint_speed,
+            "max_accel": cfg.max_setpoint_accel, "max_distance": cfg.max_setpoint_distance}
 
 
 @shared_doc(**LOOP_DOCS)
@@ -273,8 +296,17 @@ def outer_law(cfg, measured, ref, integ, params=None):
     Returns
     -------
     (cmd, integ_rate, hold)
-        The 5 commands, d/dt of the integrator, and 1/0 per axis: 0 while its tilt command is clipped.
+        The 5 commands, d/dt of the integrator, and 1/0 per axis: 0 while its command (tilt, thrust) is
+        clipped.
     """
+    law = _outer_law(cfg, measured, ref, integ, params)
+    return law["cmd"], law["rate"], law["unclipped"]
+
+
+def _outer_law(cfg, measured, ref, integ, params=None):
+    """:func:`outer_law` with what the anti-windup needs: a dict of ``cmd``, ``rate``, ``unclipped`` and
+    ``allowed`` (1 per axis where integrating moves the command away from the limit it is on, or where it is on
+    none: one-sided conditional integration)."""
     import casadi as ca
 
     q = outer_parameters(cfg) if params is None else params
@@ -297,23 +329,60 @@ def outer_law(cfg, measured, ref, integ, params=None):
         hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
         phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
         theta_d = ca.fmin(ca.fmax(theta_d, -limit), limit)
+    # altitude before horizontal demand: the thrust that keeps the vertical force the law asked for at the
+    # (clipped) attitude, mu = f_z / (cos phi_d cos theta_d); then the thrust limits
+    mu_d = out["mu_d"]
+    tilted = ca.cos(phi_d) * ca.cos(theta_d)
+    if cfg.controller == "backstepping":
+        # where no angle is clipped this is |F_d| of (19) itself; a clipped angle would otherwise turn the
+        # horizontal demand the tilt cannot realise into a climb (|F_d| > f_z / (cos phi cos theta))
+        fz = ca.fmax(out["F_d"][2], q["fz_min"])
+        unclipped = ca.logic_and(out["phi_d"] == phi_d, out["theta_d"] == theta_d)
+        mu = ca.if_else(unclipped, mu_d, fz / tilted)
+    else:
+        # DEPARTURE from (24): the PID's thrust is tilt-compensated, mu_d = m (g + a_z) / (cos phi_d cos theta_d).
+        # (24) sets mu_d = m (g + a_z) from the small-angle (22)-(23), where cos phi cos theta = 1; at a tilt
+        # the vertical component of the thrust is mu cos phi cos theta (the (3,3) entry of R^T in (6)), so the
+        # vertical acceleration the PID asks for, a_z = mu cos phi cos theta / m - g, needs
+        # mu = m (g + a_z) / (cos phi cos theta). Without it z sags by m g (1 - cos phi cos theta) at every tilt.
+        # The symbolic PID = backstepping derivation keeps (24) (quadsym.laws.pid, derivations/pid.py).
+        mu = mu_d / tilted
     # thrust limits: at least a tenth of hover thrust (f_z <= 0 never reaches the mixer), at most
     # what the rotors give; the altitude integrator holds while the thrust is clipped
-    mu_d = out["mu_d"]
-    clipped = ca.fmin(ca.fmax(mu_d, q["thrust_min"]), q["thrust_max"])
-    hold = ca.vertcat(hold[0], hold[1], hold[2] * (clipped == mu_d))
+    clipped = ca.fmin(ca.fmax(mu, q["thrust_min"]), q["thrust_max"])
+    hold = ca.vertcat(hold[0], hold[1], hold[2] * (clipped == mu))
     w_d_dot = out["w_d_dot"] + (clipped - mu_d) / q["m"]
     cmd = ca.vertcat(phi_d, theta_d, 0, clipped, w_d_dot)
-    return cmd, rate_of_integral, hold
+    # one-sided conditional integration: on a limit, integrate only what moves the command off it. theta_d
+    # grows with the x integrator, phi_d falls with the y one (psi_d = 0: phi_d = atan2(-f_y cos theta, f_z),
+    # for the PID -a_y/g), the thrust grows with the z one; the exact law's f_z floor is a lower limit too
+    r = rate_of_integral
+    allowed = [1, 1, 1]
+    if cfg.tilt_limit is not None:
+        theta_raw, phi_raw = out["theta_d"], out["phi_d"]
+        allowed[0] = 1 - ca.logic_or(ca.logic_and(theta_raw > q["tilt"], r[0] > 0),
+                                     ca.logic_and(theta_raw < -q["tilt"], r[0] < 0))
+        allowed[1] = 1 - ca.logic_or(ca.logic_and(phi_raw > q["tilt"], r[1] < 0),
+                                     ca.logic_and(phi_raw < -q["tilt"], r[1] > 0))
+    low = mu < q["thrust_min"]
+    if cfg.controller == "backstepping":
+        low = ca.logic_or(low, out["F_d"][2] < q["fz_min"])
+    allowed[2] = 1 - ca.logic_or(ca.logic_and(mu > q["thrust_max"], r[2] > 0), ca.logic_and(low, r[2] < 0))
+    return {"cmd": cmd, "rate": rate_of_integral, "unclipped": hold, "allowed": ca.vertcat(*allowed)}
 
 
 @shared_doc(**LOOP_DOCS)
 def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1):
     """One outer-law update: held commands and the integrator after one period.
 
-    Conditional integration (not while ``active`` is 0, nor on an axis whose
-    command is clipped) and, for the PID with ``reference_jumps="compensate"``,
-    the re-initialisation by -jump/lambda.
+    The setpoint envelope (speed, acceleration and distance from the vehicle
+    within ``max_speed``, ``max_accel``, ``max_distance``; else the previous
+    reference position is held, at rest); one-sided conditional integration
+    (not while ``active`` is 0, nor on the ground with the thrust not above
+    the weight, nor where integrating would push a clipped command further
+    into its limit); for the PID with ``reference_jumps="compensate"`` the
+    re-initialisation by -jump/lambda; the integrator's force bounded by the
+    limits.
 
     {{Parameters: cfg}}
     measured : casadi.SX (6)
@@ -331,20 +400,62 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
 
     Returns
     -------
-    (cmd, integ_next, hold)
-        The 5 held commands, the integrator after one period, and the per-axis hold mask.
+    (cmd, integ_next, hold, flown)
+        The 5 held commands, the integrator after one period, the per-axis mask (0 where the command is
+        clipped), and ``flown``: ``reference`` the reference position flown (m; the previous one if the
+        setpoint was outside the envelope), ``bad_setpoint`` 1 if it was.
     """
     import casadi as ca
 
     q = outer_parameters(cfg) if params is None else params
     period = 1.0 / cfg.rate if params is None else q["period"]
-    cmd, rate_of_integral, hold = outer_law(cfg, measured, ref, integ, q)
-    integ_next = integ + active * period * hold * rate_of_integral
+    lam = q["lam"] if hasattr(q["lam"], "nnz") else ca.DM(q["lam"])
+    # the setpoint envelope: a reference too fast, accelerating too hard or too far from the vehicle (or not a
+    # number) is not flown; the last valid position is held, at rest
+    valid = ca.logic_and(ca.logic_and(ca.norm_2(ref[3:6]) <= q["max_speed"], ca.norm_2(ref[6:9]) <= q["max_accel"]),
+                         ca.norm_2(ref[0:3] - measured[0:3]) <= q["max_distance"])
+    ref = ca.if_else(valid, ref, ca.vertcat(previous_ref, ca.SX.zeros(6)))
+    law = _outer_law(cfg, measured, ref, integ, q)
+    cmd, rate_of_integral, hold = law["cmd"], law["rate"], law["unclipped"]
+    # on the ground (at most GROUND_HEIGHT up, thrust not above the weight) the ground, not the law, holds
+    # the vehicle: the integrators would only wind up against it. The ground is a lower limit of z: the z
+    # integrator may still integrate up (towards lift-off; frozen it could hold a vehicle down for good)
+    grounded = ca.logic_and(measured[2] <= GROUND_HEIGHT, cmd[3] <= q["m"] * q["g"])
+    up = rate_of_integral[2] > 0
+    allowed = law["allowed"] * ca.vertcat(1 - grounded, 1 - grounded, 1 - grounded * (1 - up))
+    integ_next = integ + active * period * allowed * rate_of_integral
     if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
-        lam = q["lam"] if hasattr(q["lam"], "nnz") else ca.DM(q["lam"])
-        jump = ref[0:3] - previous_ref - period * ref[3:6]  # zero to O(T^2) on a smooth path
+        # the part of the reference's step that its velocity and acceleration do not explain: on a smooth
+        # path xi_d(k-1) = xi_d(k) - T xi_dot_d(k) + T^2/2 xi_ddot_d(k) - O(T^3), so this is zero to O(T^3)
+        # (without the T^2 term it is off by T^2 xi_ddot_d / 2 every period and sigma drifts)
+        jump = ref[0:3] - previous_ref - period * ref[3:6] + period**2 / 2 * ref[6:9]
         integ_next = integ_next - jump / lam
-    return cmd, integ_next, hold
+    integ_next = _bounded_integrator(cfg, integ_next, ref[0:3] - measured[0:3], q, lam, active * (1 - grounded))
+    return cmd, integ_next, hold, {"reference": ref[0:3], "bad_setpoint": 1 - valid}
+
+
+def _bounded_integrator(cfg, integ, e, q, lam, active):
+    """The integrator with its force kept within what the limits let the vehicle use (while ``active``).
+
+    The integral's share of F_d (11) is K_i rho; for the PID, rho = e + lambda sigma (``quadsym.laws.pid``),
+    so sigma is bounded by (bound/K_i - e)/lambda. Horizontally at most m g tan(tilt) (the horizontal force
+    of hover thrust at the tilt limit), vertically from thrust_min - m g to thrust_max - m g: beyond those
+    the integral only stores what the vehicle cannot do, which it later has to unwind. Not active (disarmed,
+    on the ground) the integrator is left as it is, bit for bit.
+    """
+    import casadi as ca
+
+    m, g = q["m"], q["g"]
+    ki = q["ki"] if hasattr(q["ki"], "nnz") else ca.DM(q["ki"])
+    horizontal = m * g * ca.tan(q["tilt"]) if cfg.tilt_limit is not None else ca.inf
+    upper = ca.vertcat(horizontal, horizontal, q["thrust_max"] - m * g) / ki
+    lower = ca.vertcat(-horizontal, -horizontal, q["thrust_min"] - m * g) / ki
+    if cfg.controller == "pid":
+        upper, lower = (upper - e) / lam, (lower - e) / lam
+    on = active > 0
+    upper = ca.vertcat(*[ca.if_else(on, upper[k], ca.inf) for k in range(3)])
+    lower = ca.vertcat(*[ca.if_else(on, lower[k], -ca.inf) for k in range(3)])
+    return ca.fmin(ca.fmax(integ, lower), upper)
 
 
 @shared_doc(**LOOP_DOCS)
@@ -410,7 +521,7 @@ def outer_period_function(cfg):
         period = 1.0 / cfg.rate
         onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
         measured = ca.if_else(dropped > 1.5, onboard, measured)
-    cmd, integ_next, _ = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
+    cmd, integ_next, _, flown = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
     # the force input is always there; the plant only uses it when the faults have a gust (else it is 0)
     pushed = cfg.faults.gust is not None
     step = plant_step(cfg.plant_vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag, cfg.faults.rotor_efficiency,
@@ -418,6 +529,6 @@ def outer_period_function(cfg):
     for _ in range(cfg.inner_steps):
         omega_cmd, att = inner_update(cfg, x, att, cmd, active=motors_on)
         x = step(x, motors_on * omega_cmd, force) if pushed else step(x, motors_on * omega_cmd)
-    s_next = ca.vertcat(x, att, integ_next, measured, ref[0:3])
+    s_next = ca.vertcat(x, att, integ_next, measured, flown["reference"])
     return ca.Function("quadsym_outer_period", [s, ref, noise, dropped, motors_on, force], [s_next, cmd],
                        ["s", "ref", "noise", "dropped", "motors_on", "force"], ["s_next", "command"], {"cse": True})
