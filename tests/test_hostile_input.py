@@ -185,7 +185,7 @@ TOML_CASES = [
     # unknown or mistyped keys, at each level
     ("top-level key", 'preset = "ardrone2"\nwn = 1.0\n', ["unknown key", "'wn'"]),
     ("mistyped table", 'preset = "ardrone2"\n[vehicel]\nmass = 0.4\n', ["unknown key", "vehicel"]),
-    ("table not in the format", 'preset = "ardrone2"\n[attitude]\nwn = 8\n', ["unknown key", "attitude"]),
+    ("table not in the format", 'preset = "ardrone2"\n[rotors]\nwn = 8\n', ["unknown key", "rotors"]),
     ("mistyped vehicle key", 'preset = "ardrone2"\n[vehicle]\nmas = 0.4\n', ["unknown key", "mas"]),
     ("vehicle gravity not g", 'preset = "ardrone2"\n[vehicle]\ngravity = 9.8\n', ["unknown key", "gravity"]),
     ("vehicle name key", 'preset = "ardrone2"\n[vehicle]\nname = "x"\n', ["unknown key", "name"]),

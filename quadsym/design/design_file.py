@@ -21,22 +21,44 @@ all axes or a list of three for x, y, z)::
     zeta = [0.60, 0.59, 0.60]
     lam = 0.75                # 1/s; default zeta*wn per axis
 
-Unknown keys are errors (a mistyped key must not be silently ignored).
+    [attitude]                # optional: the builtin attitude loop (41), per roll, pitch, yaw
+    wn = [8.0, 8.0, 4.0]      # rad/s
+    zeta = 0.8
+    lam = [6.4, 6.4, 3.2]     # 1/s; default zeta*wn
+
+    [inner]                   # optional: the inner loop the outer law flies through
+    model = "second-order"    # "builtin" (default), "first-order" or "second-order"
+    [inner.pitch]             # drives x; [inner.roll] drives y (both required unless builtin)
+    wn = 25.0                 # rad/s (second-order)
+    zeta = 0.7
+    lag_s = 0.072             # s (optional, second-order: a first-order lag in series, e.g. the motors)
+    delay_s = 0.01            # s (optional, default 0)
+    gain = 1.0                # angle per angle set-point (optional, default 1)
+    [inner.roll]
+    model = "first-order"     # optional: this channel's own form
+    tau_s = 0.05              # s (first-order)
+    # [inner.thrust] (drives z; default ideal) and [inner.yaw] (carried, unused) take the same keys
+
+Unknown keys are errors (a mistyped key must not be silently ignored). A
+value out of range names its key, e.g. ``inner.pitch.wn``.
+:func:`design_to_toml` writes a design as such a file (it loads back equal).
 """
 
+import json
 import os
 import tomllib
 from dataclasses import replace
 from pathlib import Path
 
 from quadsym.common.errors import DesignFileError, QuadsymError, UnknownPresetError
-from quadsym.design.params import AXES, AxisDesign, Design, Vehicle
+from quadsym.design.inner import AXIS_KINDS, CHANNELS, INNER_KINDS, InnerAxis, InnerModel
+from quadsym.design.params import AXES, DEFAULT_ATTITUDE, AxisDesign, Design, Vehicle
 from quadsym.design.presets import preset
 
-__all__ = ["load_design", "design_from_mapping"]
+__all__ = ["load_design", "design_from_mapping", "design_to_toml"]
 
 _MAX_FILE_BYTES = 1 << 20  # a design file is a few hundred bytes; refuse to read a huge one
-_TOP_KEYS = {"name", "preset", "vehicle", "design"}
+_TOP_KEYS = {"name", "preset", "vehicle", "design", "attitude", "inner"}
 _VEHICLE_KEYS = {
     "mass": "mass",
     "g": "gravity",
@@ -49,6 +71,10 @@ _VEHICLE_KEYS = {
 }
 _OPTIONAL_VEHICLE_KEYS = {"g", "max_rotor_speed", "motor_time_constant"}
 _DESIGN_KEYS = {"wn", "zeta", "lam"}
+_INNER_KEYS = {"model", *CHANNELS}
+_CHANNEL_KEYS = {"first-order": {"model", "tau_s", "delay_s", "gain"},
+                 "second-order": {"model", "wn", "zeta", "lag_s", "delay_s", "gain"}}
+_ATTITUDE_AXES = ("roll", "pitch", "yaw")
 
 
 def _check_keys(where, table, allowed, source):
@@ -68,6 +94,116 @@ def _per_axis(key, value, source):
             raise DesignFileError(f"{source}: design.{key} must be one number or a list of 3 (x, y, z), got {len(value)}")
         return list(value)
     return [value] * 3
+
+
+def _attitude(table, base, source):
+    """The attitude designs of an ``[attitude]`` table (roll, pitch, yaw), over ``base``."""
+    base = DEFAULT_ATTITUDE if base is None else base
+    per_axis = {}
+    for key, value in table.items():
+        if isinstance(value, list) and len(value) != 3:
+            raise DesignFileError(f"{source}: attitude.{key} must be one number or a list of 3 (roll, pitch, yaw), "
+                                  f"got {len(value)}")
+        per_axis[key] = list(value) if isinstance(value, list) else [value] * 3
+    out = []
+    for k, (axis, old) in enumerate(zip(_ATTITUDE_AXES, base)):
+        wn = per_axis["wn"][k] if "wn" in per_axis else old.natural_frequency
+        zeta = per_axis["zeta"][k] if "zeta" in per_axis else old.damping_ratio
+        if "lam" in per_axis:
+            lam = per_axis["lam"][k]
+        else:
+            lam = old.lam if "wn" not in per_axis and "zeta" not in per_axis else None
+        out.append(AxisDesign(wn, zeta, lam, axis=f"attitude {axis}"))
+    return tuple(out)
+
+
+def _inner(table, source):
+    """The :class:`InnerModel` of an ``[inner]`` table; a bad key or value names ``inner.<channel>.<key>``."""
+    from quadsym.common.errors import ParameterError
+
+    _check_keys("inner", table, _INNER_KEYS, source)
+    kind = table.get("model")
+    if kind is None:
+        raise DesignFileError(f"{source}: missing key inner.model (one of {', '.join(INNER_KINDS)})")
+    if kind not in INNER_KINDS:
+        raise DesignFileError(f"{source}: inner.model must be one of {', '.join(INNER_KINDS)}, got {kind!r}")
+    channels = {}
+    for channel in CHANNELS:
+        if channel not in table:
+            continue
+        sub = table[channel]
+        if kind == "builtin":
+            raise DesignFileError(f"{source}: inner.{channel} must be absent with inner.model = 'builtin'")
+        if not isinstance(sub, dict):
+            raise DesignFileError(f"{source}: inner.{channel} must be a table, got {type(sub).__name__}")
+        form = sub.get("model", kind)
+        if form not in AXIS_KINDS:
+            raise DesignFileError(f"{source}: inner.{channel}.model must be one of {', '.join(AXIS_KINDS)}, "
+                                  f"got {form!r}")
+        _check_keys(f"inner.{channel}", sub, _CHANNEL_KEYS[form], source)
+        for key, value in sub.items():
+            if key != "model" and (isinstance(value, bool) or not isinstance(value, (int, float))):
+                raise DesignFileError(f"{source}: inner.{channel}.{key} must be a number, got {value!r}")
+        try:
+            channels[channel] = InnerAxis(form, tau=sub.get("tau_s"), natural_frequency=sub.get("wn"),
+                                          damping_ratio=sub.get("zeta"), delay=sub.get("delay_s", 0.0),
+                                          gain=sub.get("gain", 1.0), lag=sub.get("lag_s", 0.0),
+                                          name=f"inner.{channel}")
+        except ParameterError as exc:
+            raise DesignFileError(f"{source}: {exc}") from exc
+    if kind != "builtin":
+        for channel in ("roll", "pitch"):
+            if channel not in channels:
+                raise DesignFileError(f"{source}: missing table inner.{channel} (required with inner.model = "
+                                      f"{kind!r})")
+    return InnerModel(kind, **channels)
+
+
+def _toml_value(value):
+    if isinstance(value, str):
+        return json.dumps(value)  # JSON's escapes are TOML basic-string escapes
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(float(value))
+
+
+def design_to_toml(design):
+    """A design file (TOML text) that :func:`load_design` reads back as an equal design.
+
+    Written without a preset: every vehicle value, the outer design, the
+    attitude design when it is not the default, and the ``[inner]`` table
+    when the inner model is not builtin. Floats are written with ``repr``, so
+    they come back bit for bit.
+
+    Parameters
+    ----------
+    design : Design
+        The design to write.
+
+    Returns
+    -------
+    str
+        The file's text.
+    """
+    v = design.vehicle.to_dict()
+    lines = [f"name = {_toml_value(design.name)}", "", "[vehicle]"]
+    lines += [f"{key} = {_toml_value(v[key])}" for key in _VEHICLE_KEYS]
+    axes = design.axes
+    lines += ["", "[design]"]
+    lines += [f"{key} = {_toml_value([getattr(axes[a], attr) for a in AXES])}"
+              for key, attr in (("wn", "natural_frequency"), ("zeta", "damping_ratio"), ("lam", "lam"))]
+    if design.attitude != DEFAULT_ATTITUDE:
+        lines += ["", "[attitude]"]
+        lines += [f"{key} = {_toml_value([getattr(a, attr) for a in design.attitude])}"
+                  for key, attr in (("wn", "natural_frequency"), ("zeta", "damping_ratio"), ("lam", "lam"))]
+    if not design.inner.builtin:
+        table = design.inner.to_table()
+        lines += ["", "[inner]", f"model = {_toml_value(table['model'])}"]
+        for channel in CHANNELS:
+            if channel in table:
+                lines += ["", f"[inner.{channel}]"]
+                lines += [f"{key} = {_toml_value(value)}" for key, value in table[channel].items()]
+    return "\n".join(lines) + "\n"
 
 
 def design_from_mapping(data, source="design"):
@@ -99,6 +235,9 @@ def design_from_mapping(data, source="design"):
     design_table = data.get("design", {})
     _check_keys("vehicle", vehicle_table, _VEHICLE_KEYS, source)
     _check_keys("design", design_table, _DESIGN_KEYS, source)
+    attitude_table = data.get("attitude", {})
+    _check_keys("attitude", attitude_table, _DESIGN_KEYS, source)
+    inner = _inner(data["inner"], source) if "inner" in data else None
     name = data.get("name", "")
     if not isinstance(name, str) or ("name" in data and not name):
         raise DesignFileError(f"{source}: name must be a non-empty string, got {name!r}")
@@ -136,7 +275,11 @@ def design_from_mapping(data, source="design"):
             else:
                 lam = None
             result[axis] = AxisDesign(wn, zeta, lam, axis=axis)
-        return Design(vehicle, name=name or vehicle.name, attitude=attitude, **result)
+        if attitude_table:
+            attitude = _attitude(attitude_table, attitude, source)
+        if inner is None:
+            inner = base.inner if "preset" in data else None
+        return Design(vehicle, name=name or vehicle.name, attitude=attitude, inner=inner, **result)
     except DesignFileError:
         raise
     except QuadsymError as exc:

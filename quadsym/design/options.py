@@ -8,7 +8,7 @@ __all__ = ["add_design_options", "design_from_args", "DesignParser"]
 
 
 def add_design_options(parser):
-    """Add --vehicle/--design/--mass/--g/--wn/--zeta/--lam to an argparse parser.
+    """Add --vehicle/--design/--mass/--g/--wn/--zeta/--lam/--outer-from-inner to an argparse parser.
 
     Parameters
     ----------
@@ -27,6 +27,9 @@ def add_design_options(parser):
     parser.add_argument("--wn", metavar="W[,WY,WZ]", help="natural frequency wn (rad/s), one or x,y,z")
     parser.add_argument("--zeta", metavar="Z[,ZY,ZZ]", help="damping ratio zeta (> 0), one or x,y,z")
     parser.add_argument("--lam", metavar="L[,LY,LZ]", help="sliding weight lambda (1/s); default zeta*wn")
+    parser.add_argument("--outer-from-inner", action="store_true",
+                        help="the paper's way: the design file's identified [inner] pitch/roll wn, zeta "
+                             "become the outer x/y design (15)")
 
 
 def design_from_args(args):
@@ -40,7 +43,10 @@ def design_from_args(args):
     Returns
     -------
     Design
-        The preset or design file, with the options' overrides.
+        The preset or design file; with ``--outer-from-inner`` its x and y
+        design taken from the identified inner model
+        (:meth:`~quadsym.design.params.Design.with_outer_from_inner`); then
+        the options' overrides.
 
     Raises
     ------
@@ -62,6 +68,14 @@ def design_from_args(args):
         design = load_design(args.design)
     else:
         design = preset("ardrone2" if args.vehicle is None else args.vehicle)
+    if getattr(args, "outer_from_inner", False):
+        from quadsym.common.errors import ParameterError
+
+        try:
+            design = design.with_outer_from_inner()
+        except ParameterError as exc:
+            raise ParameterError("--outer-from-inner", exc.value, f"a design file whose {exc.parameter} is "
+                                 f"{exc.allowed}") from None
     if any(value is not None for value in overrides.values()):
         design = design.with_overrides(**overrides)
     return design

@@ -12,6 +12,7 @@ from numbers import Real
 
 from quadsym.common.checks import positive as _positive
 from quadsym.common.errors import ParameterError
+from quadsym.design.inner import AXIS_CHANNEL, BUILTIN, InnerModel
 
 __all__ = ["STANDARD_GRAVITY", "AXES", "DEFAULT_ATTITUDE", "Vehicle", "AxisDesign", "Design", "default_lam"]
 
@@ -231,6 +232,10 @@ class Design:
         Inner attitude loop (41) designs for roll, pitch and yaw: the same
         third-order pole placement as the outer loop, on the rotor-speed
         input. Default :data:`DEFAULT_ATTITUDE`.
+    inner : InnerModel, optional
+        The inner loop the outer law flies through (:mod:`quadsym.design.inner`):
+        ``"builtin"`` (the default: the attitude loop above, the mixer, rotors
+        and 6-DOF plant) or an identified first- or second-order model per axis.
     """
 
     vehicle: Vehicle
@@ -239,6 +244,7 @@ class Design:
     z: AxisDesign
     name: str = ""
     attitude: tuple = None
+    inner: InnerModel = None
 
     def __post_init__(self):
         if not isinstance(self.vehicle, Vehicle):
@@ -252,6 +258,10 @@ class Design:
         if len(attitude) != 3 or not all(isinstance(a, AxisDesign) for a in attitude):
             raise ParameterError("attitude", self.attitude, "three AxisDesign (roll, pitch, yaw)")
         object.__setattr__(self, "attitude", attitude)
+        inner = BUILTIN if self.inner is None else self.inner
+        if not isinstance(inner, InnerModel):
+            raise ParameterError("inner", self.inner, "a quadsym.design.inner.InnerModel")
+        object.__setattr__(self, "inner", inner)
 
     @property
     def axes(self):
@@ -302,4 +312,49 @@ class Design:
             else:
                 new_lam = None
             axes[axis] = AxisDesign(new_wn, new_zeta, new_lam, axis=axis)
-        return Design(vehicle, name=self.name, attitude=self.attitude, **axes)
+        return Design(vehicle, name=self.name, attitude=self.attitude, inner=self.inner, **axes)
+
+    def with_inner(self, inner):
+        """Return a copy flying through another inner model.
+
+        Parameters
+        ----------
+        inner : InnerModel
+            The new inner model (:mod:`quadsym.design.inner`).
+
+        Returns
+        -------
+        Design
+            A new design with the same vehicle and outer design.
+        """
+        return replace(self, inner=inner)
+
+    def with_outer_from_inner(self):
+        """The paper's way: the identified pitch and roll (wn, zeta) become the outer x and y design (15).
+
+        The paper (Sec. 8) identifies set-point to angle of pitch and roll as
+        second-order systems and substitutes their wn and zeta into (15) for x
+        (pitch) and y (roll); lambda is recomputed by :func:`default_lam`; z
+        and the inner model are kept. Loading a design file never does this:
+        it is asked for (``--outer-from-inner``).
+
+        Returns
+        -------
+        Design
+            The design with x from pitch, y from roll.
+
+        Raises
+        ------
+        ParameterError
+            If the inner model is builtin or pitch or roll is not second-order.
+        """
+        if self.inner.builtin:
+            raise ParameterError("inner.model", self.inner.kind, "an identified model to take the outer design from")
+        axes = {}
+        for axis in ("x", "y"):
+            channel = getattr(self.inner, AXIS_CHANNEL[axis])
+            if channel.kind != "second-order":
+                raise ParameterError(f"inner.{AXIS_CHANNEL[axis]}.model", channel.kind,
+                                     "'second-order' to take the outer design's wn, zeta from it")
+            axes[axis] = AxisDesign(channel.natural_frequency, channel.damping_ratio, axis=axis)
+        return replace(self, **axes)
