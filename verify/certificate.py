@@ -19,7 +19,8 @@ from .roots import check_roots
 __all__ = ["Certificate", "certify", "write_certificate", "TILT_SCENARIOS", "CERTIFICATE_FILES"]
 
 #: Files :func:`write_certificate` writes.
-CERTIFICATE_FILES = ("certificate.md", "certificate.json", "poles.png", "lyapunov.png", "step.png")
+CERTIFICATE_FILES = ("certificate.md", "certificate.json", "poles.png", "lyapunov.png", "step.png", "bode.png",
+                     "nyquist.png")
 
 #: Scenarios flown to check Assumption 3 (|phi|, |theta| <= pi/6).
 TILT_SCENARIOS = ("circle", "figure8", "waypoints", "square")
@@ -41,12 +42,18 @@ class Certificate:
         Every checked statement.
     margins : dict
         ``attitude_lag_s`` (s), ``min_rate_hz`` (Hz), ``mass_error_pct`` and
-        ``mass_error_range_pct`` (percent of the design mass).
+        ``mass_error_range_pct`` (percent of the design mass); ``axes``: per
+        axis ``gain_margin_db`` (dB), ``gain_reduction_margin_db`` (dB),
+        ``phase_margin_deg`` (deg), ``delay_margin_s`` (s), ``crossover_rad_s``
+        and ``phase_crossover_rad_s`` (rad/s) of the continuous loop
+        (``quadsym.linear.loops``), and ``loop``, what its plant is.
     details : dict, optional
         Pole reports, the error-dynamics check, the flight's Lyapunov
         summary and tilts (plain JSON).
     figures : dict, optional
-        Objects the figures are drawn from (pole reports, gains, flight).
+        Objects the figures are drawn from (pole reports, gains, flight, loops).
+    inner : str, optional
+        The inner model the claims use (:meth:`quadsym.design.inner.InnerModel.describe`).
     """
 
     design_name: str
@@ -56,6 +63,7 @@ class Certificate:
     margins: dict
     details: dict = field(default_factory=dict)
     figures: dict = field(default_factory=dict, repr=False)
+    inner: str = "builtin"
 
     @property
     def passed(self):
@@ -69,13 +77,14 @@ class Certificate:
         -------
         dict
             ``design``, ``passed``, ``rate_hz`` (Hz), ``attitude_lag_s`` (s),
-            ``claims``, ``margins``, ``details``; non-finite floats are None.
+            ``inner``, ``claims``, ``margins``, ``details``; non-finite floats are None.
         """
         return _finite({
             "design": self.design_name,
             "passed": self.passed,
             "rate_hz": self.rate,
             "attitude_lag_s": self.attitude_lag,
+            "inner": self.inner,
             "claims": [c.to_dict() for c in self.claims],
             "margins": self.margins,
             "details": self.details,
@@ -109,6 +118,8 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         Controller rate (Hz) of the sampled-loop claims and the flights.
     attitude_lag : float
         First-order lag (s) the outer-loop claims assume for the inner loop; 0 is ideal.
+        With the builtin inner model only: it equals a first-order inner model
+        of that lag, gain 1 and no delay (``quadsym.design.inner.first_order_inner``).
     gains : DesignGains, optional
         Gains to verify instead of the design's own (to check that corrupted gains are caught).
     fly : bool
@@ -119,17 +130,23 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     Certificate
         The claims (roots, error dynamics, margins, complete-loop poles and,
         with ``fly``, the flights), the margins and the data of the figures.
+        With the design's builtin inner model the complete loop is quadsym's
+        own (plant, motors, attitude PID, mixer, linearised); with a first-
+        or second-order one it is the outer law x that model x the double
+        integrator per axis (delays by Pade), and the flights fly the
+        point-mass vehicle of ``quadsym.missions.inner_mission``.
 
     Raises
     ------
     ParameterError
-        If ``rate`` is not > 0 or ``attitude_lag`` is not a finite number >= 0.
+        If ``rate`` is not > 0, ``attitude_lag`` is not a finite number >= 0,
+        or ``attitude_lag`` is not 0 with a parametric inner model.
     """
     from quadsym.sim.closed_loop import LoopConfig
     from quadsym.common.checks import positive as _positive
 
     from . import margins as mg
-    from .full_loop import full_loop_poles, sampled_loop_poles
+    from .full_loop import full_loop_poles, inner_model_loop_poles, sampled_loop_poles
     from .lyapunov import along_flight, check_error_dynamics
 
     from numbers import Real
@@ -143,6 +160,10 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     if isinstance(attitude_lag, bool) or not isinstance(attitude_lag, Real) or not (
             attitude_lag >= 0 and math.isfinite(attitude_lag)):
         raise ParameterError("attitude_lag", attitude_lag, "a finite number >= 0 (s)")
+    builtin = design.inner.builtin
+    if not builtin and attitude_lag != 0:
+        raise ParameterError("attitude_lag", attitude_lag,
+                             "0 with a design that has its own [inner] model (put the lag there)")
     cfg = LoopConfig(design, "pid", rate=rate)
     gains = gains or design_gains(design)
     grav = design.vehicle.gravity
@@ -157,35 +178,54 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
     lags, rates, lighter, heavier, deviations = [], [], [], [], []
     for axis, g in gains.axes.items():
         designed = designed_roots(g.natural_frequency, g.damping_ratio, g.lam)
+        channel = None if builtin else design.inner.channel(axis)
         lags.append(mg.attitude_lag_margin(grav, g.p, g.i, g.d))
-        rates.append(mg.min_rate(grav, g.p, g.i, g.d, designed, tau=attitude_lag))
-        deviations.append(mg.pole_deviation(mg.sampled_axis_poles(grav, g.p, g.i, g.d, rate, attitude_lag),
-                                            designed, rate))
+        rates.append(mg.min_rate(grav, g.p, g.i, g.d, designed, tau=attitude_lag, channel=channel))
+        sampled_poles = (mg.sampled_axis_poles(grav, g.p, g.i, g.d, rate, attitude_lag) if builtin
+                         else mg.sampled_inner_axis_poles(grav, g.p, g.i, g.d, rate, channel))
+        deviations.append(mg.pole_deviation(sampled_poles, designed, rate))
         if axis == "z":
             low, high = mg.mass_margin(grav, g.p, g.i, g.d, g.damping_ratio)
             lighter.append(low)
             heavier.append(high)
     lag_margin, min_rate = min(lags), max(rates)
-    claims.append(_claim(f"outer loop stable with an attitude lag of {attitude_lag:g} s (lag vs largest stable lag)",
-                         attitude_lag, lag_margin))
-    claims.append(_claim(f"sampled outer loop at {rate:g} Hz: designed poles within 5 % (largest deviation)",
+    if builtin:
+        claims.append(_claim(f"outer loop stable with an attitude lag of {attitude_lag:g} s "
+                             "(lag vs largest stable lag)", attitude_lag, lag_margin))
+    outer = "sampled outer loop" if builtin else "sampled outer loop through the inner model"
+    claims.append(_claim(f"{outer} at {rate:g} Hz: designed poles within 5 % (largest deviation)",
                          max(deviations), 0.05))
     claims.append(_claim("controller rate at least the minimum for 5 % (Hz)", rate, min_rate, ">="))
 
-    full = full_loop_poles(cfg)
-    claims.append(_claim("complete loop (plant + inner + outer), continuous: stable (largest real part, 1/s)",
+    if builtin:
+        full, sampled = full_loop_poles(cfg), sampled_loop_poles(cfg)
+        loop = "complete loop (plant + inner + outer)"
+    else:
+        full, sampled = inner_model_loop_poles(design, rate)
+        loop = "complete loop (outer law + inner model + double integrator, delays by Pade)"
+    claims.append(_claim(f"{loop}, continuous: stable (largest real part, 1/s)",
                          float(np.max(full.poles.real)), 0.0 - 1e-12))
     claims.append(_claim("complete loop, continuous: designed poles within 10 % (largest deviation)",
                          full.max_deviation, 0.10))
-    sampled = sampled_loop_poles(cfg)
     claims.append(_claim(f"complete loop sampled at {rate:g} Hz: stable (largest |z|)",
                          float(np.max(np.abs(sampled.poles))), 1.0 - 1e-12))
 
+    from quadsym.linear.loops import loop_transfer
+
+    loops = {axis: loop_transfer(design, axis) for axis in gains.axes}
+    axis_margins = {axis: {**lt.margins().to_dict(), "loop": lt.source} for axis, lt in loops.items()}
+    smallest = min(m["delay_margin_s"] for m in axis_margins.values())
+    claims.append(_claim(f"loop delay margin covers the zero-order hold at {rate:g} Hz, T/2 "
+                         "(smallest over axes, s)", smallest, 0.5 / rate, ">="))
+
     details = {"full_loop": full.to_dict(), "sampled_loop": sampled.to_dict(), "error_dynamics_check": lyap}
-    figures = {"full": full, "sampled": sampled, "gains": gains}
+    figures = {"full": full, "sampled": sampled, "gains": gains, "loops": loops}
     if fly:
         from quadsym.sim.scenario_metrics import scenario_metrics
         from quadsym.missions.mission import simulate
+
+        if not builtin:
+            from quadsym.missions.inner_mission import simulate_inner as simulate
 
         tilts = {}
         for scenario in TILT_SCENARIOS:
@@ -204,8 +244,9 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         "min_rate_hz": min_rate,
         "mass_error_pct": 100.0 * min(-min(lighter), min(heavier)),
         "mass_error_range_pct": [100.0 * min(lighter), 100.0 * min(heavier)],
+        "axes": axis_margins,
     }
-    return Certificate(design.name, rate, attitude_lag, claims, margins, details, figures)
+    return Certificate(design.name, rate, attitude_lag, claims, margins, details, figures, design.inner.describe())
 
 
 def _markdown(cert):
@@ -217,6 +258,8 @@ def _markdown(cert):
         "",
         f"Controller rate {cert.rate:g} Hz; inner loop {'ideal' if cert.attitude_lag == 0 else f'a {cert.attitude_lag:g} s lag'} "
         "in the outer-loop claims.",
+        "",
+        f"Inner model of the complete loop: {cert.inner}.",
         "",
         f"**Overall: {'PASS' if cert.passed else 'FAIL'}**",
         "",
@@ -238,8 +281,10 @@ def _markdown(cert):
         "  x and y do not depend on the mass once the thrust has settled at m g.",
     ]
     full = cert.details["full_loop"]
+    inner = ("the simulated inner loop (plant, motors, attitude PID, mixer)" if cert.inner.startswith("builtin")
+             else "the design's inner model")
     lines += [
-        "- With the simulated inner loop (plant, motors, attitude PID, mixer) the designed poles move by up to",
+        f"- With {inner} the designed poles move by up to",
         f"  {100 * full['max_deviation']:.1f} % (continuous) and "
         f"{100 * cert.details['sampled_loop']['max_deviation']:.1f} % (sampled at {cert.rate:g} Hz).",
     ]
@@ -250,6 +295,18 @@ def _markdown(cert):
             f"  (largest {f['max_L_dot']:.3g}); there the median |F~_d| is {f['force_error_where_positive']:.3g} N, against "
             f"{f['force_error_elsewhere']:.3g} N elsewhere: the increase comes from the inner loop's force error.",
         ]
+    lines += ["", "## Frequency domain: loop margins per axis", "",
+              "Each axis' loop broken at the outer law's acceleration command: L(s) = g (D s^2 + P s + I)/s x P(s), "
+              "P the inner model x double integrator (builtin: the linearised vehicle with its attitude loop, "
+              "motors and mixer); continuous, delays exact (`quadsym.linear.loops.loop_transfer`). The gain "
+              "reduction margin is how far the gain may fall before the low-frequency, conditionally stable "
+              "crossing reaches -1.", ""]
+    lines += table(["axis", "gain margin (dB)", "gain reduction margin (dB)", "phase margin (deg)",
+                    "delay margin (s)", "crossover (rad/s)", "loop"],
+                   [(axis, f"{a['gain_margin_db']:.2f}", f"{a['gain_reduction_margin_db']:.2f}",
+                     f"{a['phase_margin_deg']:.1f}", f"{a['delay_margin_s']:.4f}", f"{a['crossover_rad_s']:.3f}",
+                     a["loop"]) for axis, a in m["axes"].items()])
+    lines += ["", "![Bode plot](bode.png)", "", "![Nyquist plot](nyquist.png)", ""]
     lines += ["", "## Poles of the complete loop (continuous), designed ones identified", ""]
     lines += table(["axis", "designed", "found", "deviation"],
                    [(axis, f"{row['designed'][0]:.4f}{row['designed'][1]:+.4f}j",
@@ -285,7 +342,7 @@ def write_certificate(cert, out, force=False):
     """
     from quadsym.common.errors import OutputExistsError
 
-    from .certificate_plots import lyapunov_plot, pole_plot, step_plot
+    from .certificate_plots import bode_plot, lyapunov_plot, nyquist_plot, pole_plot, step_plot
 
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -300,4 +357,6 @@ def write_certificate(cert, out, force=False):
     pole_plot(cert, files["poles.png"])
     lyapunov_plot(cert, files["lyapunov.png"])
     step_plot(cert, files["step.png"])
+    bode_plot(cert, files["bode.png"])
+    nyquist_plot(cert, files["nyquist.png"])
     return {k: str(v) for k, v in files.items()}

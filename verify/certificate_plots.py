@@ -2,7 +2,9 @@
 
 import numpy as np
 
-__all__ = ["pole_plot", "lyapunov_plot", "step_plot"]
+__all__ = ["pole_plot", "lyapunov_plot", "step_plot", "bode_plot", "nyquist_plot"]
+
+_COLOURS = {"x": "tab:blue", "y": "tab:orange", "z": "tab:green"}
 
 
 def pole_plot(cert, path):
@@ -135,9 +137,14 @@ def step_plot(cert, path):
     for k, axis in enumerate("xyz"):
         goal = ref.copy()
         goal[k] += step
-        states, _ = run_loop(cfg, s, np.tile(goal, (periods, 1)))
+        if design.inner.builtin:
+            positions = run_loop(cfg, s, np.tile(goal, (periods, 1)))[0][:, 0:3]
+        else:
+            from quadsym.missions.inner_mission import run_inner_loop
+
+            positions = run_inner_loop(design, np.tile(goal, (periods, 1)), rate=cert.rate)
         t = np.arange(1, periods + 1) / cfg.rate
-        line, = ax.plot(t, goal[k] - states[:, k], label=f"{axis}: complete loop, simulated")
+        line, = ax.plot(t, goal[k] - positions[:, k], label=f"{axis}: complete loop, simulated")
         ax.plot(ideal[axis]["t"], step * ideal[axis]["error_from_offset"], "--", color=line.get_color(),
                 label=f"{axis}: ideal third-order (designed poles)")
     ax.axhline(0, color="0.5", lw=0.8)
@@ -146,4 +153,85 @@ def step_plot(cert, path):
     ax.set_title(f"Position error after a {step} m reference step (PID, {cert.rate:g} Hz)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
+    fig.savefig(path, dpi=110)
+
+
+def _frequencies(cert):
+    loops = cert.figures["loops"]
+    crossovers = [m["crossover_rad_s"] for m in cert.margins["axes"].values() if np.isfinite(m["crossover_rad_s"])]
+    centre = np.median(crossovers) if crossovers else 1.0
+    return loops, np.logspace(np.log10(centre) - 2.5, np.log10(centre) + 2.5, 1500)
+
+
+def bode_plot(cert, path):
+    """Bode plot of each axis' loop L(j omega), crossovers and margins marked.
+
+    Parameters
+    ----------
+    cert : Certificate
+        From :func:`quadsym.verify.certificate.certify` (its loops and ``margins["axes"]``).
+    path : str or os.PathLike
+        PNG file to write.
+    """
+    from matplotlib.figure import Figure
+
+    loops, w = _frequencies(cert)
+    fig = Figure(figsize=(8, 6.4), layout="constrained")
+    mag_ax, phase_ax = fig.subplots(2, 1, sharex=True)
+    for axis, loop in loops.items():
+        response = loop.response(w)
+        # unwrapped, on the branch that starts near -270 deg (the integrator and the double integrator)
+        phase = np.degrees(np.unwrap(np.angle(response)))
+        phase -= 360.0 * np.round((phase[0] + 270.0) / 360.0)
+        m = cert.margins["axes"][axis]
+        colour = _COLOURS[axis]
+        mag_ax.semilogx(w, 20 * np.log10(np.abs(response)), color=colour,
+                        label=f"{axis}: GM {m['gain_margin_db']:.1f} dB, PM {m['phase_margin_deg']:.1f} deg, "
+                              f"delay margin {m['delay_margin_s']:.3f} s")
+        phase_ax.semilogx(w, phase, color=colour)
+        if np.isfinite(m["crossover_rad_s"]):
+            mag_ax.axvline(m["crossover_rad_s"], color=colour, lw=0.6, ls=":")
+            phase_ax.axvline(m["crossover_rad_s"], color=colour, lw=0.6, ls=":")
+    mag_ax.axhline(0, color="k", lw=0.8)
+    phase_ax.axhline(-180, color="k", lw=0.8)
+    mag_ax.set_ylabel("|L| (dB)")
+    phase_ax.set_ylabel("arg L (deg)")
+    phase_ax.set_xlabel("omega (rad/s)")
+    mag_ax.set_title("Loop transfer per axis, broken at the acceleration command (continuous, delays exact)")
+    mag_ax.grid(True, which="both", alpha=0.3)
+    phase_ax.grid(True, which="both", alpha=0.3)
+    mag_ax.legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+
+
+def nyquist_plot(cert, path):
+    """Nyquist plot of each axis' loop near -1, with the unit circle.
+
+    Parameters
+    ----------
+    cert : Certificate
+        From :func:`quadsym.verify.certificate.certify` (its loops).
+    path : str or os.PathLike
+        PNG file to write.
+    """
+    from matplotlib.figure import Figure
+
+    loops, w = _frequencies(cert)
+    fig = Figure(figsize=(6.4, 6.0), layout="constrained")
+    ax = fig.subplots()
+    theta = np.linspace(0, 2 * np.pi, 400)
+    ax.plot(np.cos(theta), np.sin(theta), color="0.6", lw=0.8, label="|L| = 1")
+    for axis, loop in loops.items():
+        response = loop.response(w)
+        ax.plot(response.real, response.imag, color=_COLOURS[axis], label=f"{axis}: L(j omega), omega > 0")
+        ax.plot(response.real, -response.imag, color=_COLOURS[axis], lw=0.6, ls="--")
+    ax.plot([-1], [0], "r+", ms=12, mew=2, label="-1")
+    ax.set_xlim(-3, 1.5)
+    ax.set_ylim(-2.5, 2.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("Re L")
+    ax.set_ylabel("Im L")
+    ax.set_title("Nyquist plot near -1 (dashed: omega < 0)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
     fig.savefig(path, dpi=110)

@@ -8,6 +8,11 @@ pair, per axis) are identified among them by a best one-to-one matching;
 the rest (attitude, yaw, motors) are reported. The sampled-data loop at the
 controller rate is the Jacobian of the outer-period map
 (``quadsym.linear.linearize``), whose z-plane poles are compared with exp(s T).
+
+With a parametric inner model (``quadsym.design.inner``) the complete loop is,
+per axis, the outer law x the inner channel x the double integrator, its delay
+by Pade (:func:`inner_model_loop_poles`); quadsym's own attitude loop, which
+such a vehicle does not fly, takes no part.
 """
 
 import numpy as np
@@ -17,7 +22,8 @@ from quadsym.sim.closed_loop import inner_law, outer_law
 from quadsym.design.gains import design_gains, designed_roots
 from quadsym.sim.plant import plant_rhs
 
-__all__ = ["continuous_loop_matrix", "PoleReport", "full_loop_poles", "sampled_loop_poles"]
+__all__ = ["continuous_loop_matrix", "PoleReport", "full_loop_poles", "sampled_loop_poles",
+           "inner_model_loop_poles"]
 
 
 def continuous_loop_matrix(cfg, point=(0.0, 0.0, 0.75)):
@@ -198,3 +204,54 @@ def sampled_loop_poles(cfg):
     others = [(np.exp(p * period), float(abs(p)), float(-np.real(p) / abs(p)) if abs(p) else 1.0) for p in others_s]
     others += [(complex(0.0), float("inf"), 1.0)] * int(np.count_nonzero(~alive))
     return PoleReport(z, designed, others)
+
+
+def _others_with_damping(others):
+    return [(p, float(abs(p)), float(-np.real(p) / abs(p)) if abs(p) else 1.0) for p in others]
+
+
+def inner_model_loop_poles(design, rate):
+    """Poles of the complete loop through the design's parametric inner model: continuous and sampled.
+
+    Per axis the outer PID, the inner channel (x: pitch, y: roll, z: thrust)
+    with its delay by Pade (:data:`quadsym.linear.loops.PADE_ORDER`) and the
+    double integrator (``quadsym.verify.margins.inner_axis_poles`` and
+    ``sampled_inner_axis_poles``); the designed poles are identified among
+    them as in :func:`full_loop_poles`.
+
+    Parameters
+    ----------
+    design : Design
+        A design whose inner model is first- or second-order.
+    rate : float
+        Controller rate (Hz) of the sampled loop.
+
+    Returns
+    -------
+    (PoleReport, PoleReport)
+        Continuous (1/s) and sampled (z) poles.
+    """
+    from .margins import inner_axis_poles, sampled_inner_axis_poles
+
+    gains = design_gains(design)
+    grav = design.vehicle.gravity
+    targets = {axis: designed_roots(g.natural_frequency, g.damping_ratio, g.lam) for axis, g in gains.axes.items()}
+    period = 1.0 / rate
+    poles, z = [], []
+    designed, others, designed_z, others_z = {}, [], {}, []
+    for axis, g in gains.axes.items():  # each axis' poles are its own: the designed ones matched per axis
+        channel = design.inner.channel(axis)
+        continuous = inner_axis_poles(grav, g.p, g.i, g.d, channel)
+        found, rest = _identify(continuous, {axis: targets[axis]})
+        designed.update(found)
+        others += _others_with_damping(rest)
+        poles.append(continuous)
+        sampled = sampled_inner_axis_poles(grav, g.p, g.i, g.d, rate, channel)
+        alive = np.abs(sampled) > 1e-12
+        found_s, rest_s = _identify(np.log(sampled[alive].astype(complex)) / period, {axis: targets[axis]})
+        designed_z.update({a: [(np.exp(d * period), np.exp(f * period), dev) for d, f, dev in rows]
+                           for a, rows in found_s.items()})
+        others_z += [(np.exp(p * period), w, zeta) for p, w, zeta in _others_with_damping(rest_s)]
+        others_z += [(complex(0.0), float("inf"), 1.0)] * int(np.count_nonzero(~alive))
+        z.append(sampled)
+    return PoleReport(np.concatenate(poles), designed, others), PoleReport(np.concatenate(z), designed_z, others_z)

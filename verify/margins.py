@@ -11,6 +11,11 @@ tau s^4 + s^3 + gD s^2 + gP s + gI.
   (plant discretised with zero-order hold by ``control.c2d``, PID on the
   sampled state, integrator by forward Euler) keeps every designed pole
   within 5 % of its continuous-time value.
+- :func:`inner_axis_poles`, :func:`sampled_inner_axis_poles`: the same
+  loops through a parametric inner model (first- or second-order set-point
+  to angle, with its delay by Pade; ``quadsym.design.inner``) instead of the lag.
+- :func:`frequency_lag_margin`: the lag at which the frequency-domain loop
+  (``quadsym.linear.loops``) loses its phase margin, beside the Routh bound.
 - :func:`mass_margin`: the mass error the fixed gains tolerate while stable
   and within 10 % of the designed zeta. x and y do not depend on the mass
   (the thrust settles at m' g, so a tilt theta accelerates by g theta for
@@ -30,6 +35,9 @@ __all__ = [
     "min_rate",
     "mass_margin",
     "dominant_damping",
+    "inner_axis_poles",
+    "sampled_inner_axis_poles",
+    "frequency_lag_margin",
 ]
 
 
@@ -177,7 +185,130 @@ def pole_deviation(z_poles, designed, rate):
     return float(cost[rows, cols].max())
 
 
-def min_rate(gravity, p, i, d, designed, tolerance=0.05, tau=0.0):
+def _closed_matrix(a, b, gravity, p, i, d):
+    """State matrix of (plant, sigma) with a = g (P e + D e_dot + I sigma), e = -position, reference 0."""
+    n = a.shape[0]
+    closed = np.zeros((n + 1, n + 1))
+    k = np.zeros((1, n))
+    k[0, 0], k[0, 1] = gravity * p, gravity * d
+    closed[:n, :n] = a - b @ k
+    closed[:n, n:] = b * gravity * i
+    return closed
+
+
+def inner_axis_poles(gravity, p, i, d, channel, pade_order=None):
+    """Continuous closed-loop poles of one axis through a parametric inner channel.
+
+    The PID's acceleration command a = g (P e + D e_dot + I sigma) drives the
+    channel G (:class:`quadsym.design.inner.InnerAxis`), whose output is the
+    acceleration of the double integrator; a delay is replaced by its Pade
+    approximation (:func:`quadsym.linear.loops.axis_plant_state_space`).
+
+    Parameters
+    ----------
+    gravity : float
+        Gravitational acceleration g (m/s^2).
+    p, i, d : float
+        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    channel : InnerAxis
+        The channel carrying the axis (x: pitch, y: roll, z: thrust).
+    pade_order : int, optional
+        Pade order of the delay. Default :data:`quadsym.linear.loops.PADE_ORDER`.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        The poles (1/s): 3, plus the channel's and the Pade approximation's.
+    """
+    from quadsym.linear.loops import PADE_ORDER, axis_plant_state_space
+
+    plant = axis_plant_state_space(channel, PADE_ORDER if pade_order is None else pade_order)
+    closed = _closed_matrix(np.asarray(plant.A), np.asarray(plant.B), gravity, p, i, d)
+    closed[-1, 0] = -1.0  # sigma_dot = e = -position
+    return np.linalg.eigvals(closed)
+
+
+def sampled_inner_axis_poles(gravity, p, i, d, rate, channel, pade_order=None):
+    """z-plane poles of one axis through a parametric inner channel, the controller at ``rate`` (Hz).
+
+    As :func:`sampled_axis_poles`, with the plant ``channel`` x double
+    integrator (delay by Pade) discretised with ``control.c2d(..., "zoh")``.
+    For a first-order channel without delay and gain 1 it is
+    :func:`sampled_axis_poles` with ``tau`` (the tests check).
+
+    Parameters
+    ----------
+    gravity : float
+        Gravitational acceleration g (m/s^2).
+    p, i, d : float
+        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    rate : float
+        Controller rate (Hz); T = 1 / rate (s).
+    channel : InnerAxis
+        The channel carrying the axis.
+    pade_order : int, optional
+        Pade order of the delay. Default :data:`quadsym.linear.loops.PADE_ORDER`.
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        Eigenvalues of the sampled closed loop (dimensionless z).
+    """
+    import control as ct
+
+    from quadsym.linear.loops import PADE_ORDER, axis_plant_state_space
+
+    period = 1.0 / rate
+    plant = ct.c2d(axis_plant_state_space(channel, PADE_ORDER if pade_order is None else pade_order), period, "zoh")
+    closed = _closed_matrix(np.asarray(plant.A), np.asarray(plant.B), gravity, p, i, d)
+    closed[-1, 0] = -period
+    closed[-1, -1] = 1.0
+    return np.linalg.eigvals(closed)
+
+
+def frequency_lag_margin(design, axis):
+    """The first-order lag tau (s) at which the frequency-domain loop of ``axis`` loses its phase margin.
+
+    The design's outer law is flown through a first-order inner model of
+    time constant tau (gain 1, no delay) and tau is bisected on the sign of
+    the phase margin of :func:`quadsym.linear.loops.loop_transfer`. Where
+    the models coincide it equals :func:`attitude_lag_margin` (the Routh
+    bound; the tests check).
+
+    Parameters
+    ----------
+    design : Design
+        The design (its outer gains).
+    axis : {"x", "y", "z"}
+        Outer axis.
+
+    Returns
+    -------
+    float
+        tau (s); ``math.inf`` if the phase margin stays positive up to 1e3 s.
+    """
+    from quadsym.design.inner import first_order_inner
+    from quadsym.linear.loops import loop_transfer
+
+    def stable(tau):
+        margins = loop_transfer(design.with_inner(first_order_inner(tau)), axis).margins(1e-4, 1e4)
+        return margins.phase_margin_deg > 0
+
+    high = 1.0
+    while stable(high):
+        high *= 2.0
+        if high > 1e3:
+            return math.inf
+    return _bisect(stable, 0.0, high, iterations=50)
+
+
+def _sampled(gravity, p, i, d, rate, tau, channel):
+    if channel is None:
+        return sampled_axis_poles(gravity, p, i, d, rate, tau)
+    return sampled_inner_axis_poles(gravity, p, i, d, rate, channel)
+
+
+def min_rate(gravity, p, i, d, designed, tolerance=0.05, tau=0.0, channel=None):
     """Lowest controller rate (Hz) at which every designed pole is within ``tolerance`` (relative).
 
     Found by bisection on a log scale between 1e-2 Hz (halved while it
@@ -195,6 +326,8 @@ def min_rate(gravity, p, i, d, designed, tolerance=0.05, tau=0.0):
         Allowed :func:`pole_deviation` (relative). Default 0.05.
     tau : float, optional
         First-order attitude lag (s). Default 0.
+    channel : InnerAxis, optional
+        A parametric inner channel instead of the lag (:func:`sampled_inner_axis_poles`).
 
     Returns
     -------
@@ -202,7 +335,7 @@ def min_rate(gravity, p, i, d, designed, tolerance=0.05, tau=0.0):
         The rate (Hz); ``math.inf`` if even 1e4 Hz does not meet the tolerance.
     """
     def ok(rate):
-        return pole_deviation(sampled_axis_poles(gravity, p, i, d, rate, tau), designed, rate) <= tolerance
+        return pole_deviation(_sampled(gravity, p, i, d, rate, tau, channel), designed, rate) <= tolerance
 
     high = 1e4
     if not ok(high):

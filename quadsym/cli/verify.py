@@ -14,7 +14,8 @@ def _arguments(parser):
     """The options of ``quadsym verify``."""
     add_design_options(parser)
     parser.add_argument("--attitude-lag", default="0", metavar="TAU",
-                        help="inner loop as a first-order lag of TAU s on each angle (default 0: ideal)")
+                        help="inner loop as a first-order lag of TAU s on each angle (default 0: ideal); "
+                             "a design file's [inner] model replaces it")
     parser.add_argument("--rate", default="100", metavar="HZ", help="controller rate (Hz), a divisor of 500")
     parser.add_argument("--out", metavar="DIR", help="write certificate.md, certificate.json and figures here")
     parser.add_argument("--force", action="store_true", help="overwrite an existing certificate")
@@ -29,6 +30,9 @@ def _run(args):
     lag = number("--attitude-lag", args.attitude_lag)
     if lag < 0:
         raise UsageError(f"--attitude-lag must be >= 0 (s), got {args.attitude_lag!r}")
+    if lag != 0 and not design.inner.builtin:
+        raise UsageError(f"--attitude-lag must be 0 with a design whose [inner] model is {design.inner.kind!r} "
+                         "(put the lag in the design file)")
     if args.out is not None:
         from quadsym.verify.certificate import CERTIFICATE_FILES
 
@@ -41,14 +45,18 @@ def _run(args):
         paths = write_staged(args.out, args.force, lambda directory: write_certificate(cert, directory))
     report = cert.to_dict()
     if args.json:
-        print(json.dumps({"passed": report["passed"], "claims": report["claims"], "margins": report["margins"],
-                          "paths": paths}))
+        print(json.dumps({"passed": report["passed"], "inner": report["inner"], "claims": report["claims"],
+                          "margins": report["margins"], "paths": paths}))
     else:
         for c in cert.claims:
             print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.value:.4g} ({c.relation} {c.bound:.4g})")
         m = cert.margins
+        print(f"inner loop: {cert.inner}")
         print(f"margins: attitude lag {m['attitude_lag_s']:.3f} s, controller rate >= {m['min_rate_hz']:.1f} Hz, "
               f"mass error {m['mass_error_pct']:.1f} %")
+        for axis, a in m["axes"].items():
+            print(f"  {axis}: gain margin {a['gain_margin_db']:.2f} dB, phase margin {a['phase_margin_deg']:.1f} deg, "
+                  f"delay margin {a['delay_margin_s']:.3f} s, crossover {a['crossover_rad_s']:.3f} rad/s")
         for path in paths.values():
             print(f"wrote {path}")
         print("certificate:", "PASS" if cert.passed else "FAIL")
