@@ -180,10 +180,15 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         designed = designed_roots(g.natural_frequency, g.damping_ratio, g.lam)
         channel = None if builtin else design.inner.channel(axis)
         lags.append(mg.attitude_lag_margin(grav, g.p, g.i, g.d))
-        rates.append(mg.min_rate(grav, g.p, g.i, g.d, designed, tau=attitude_lag, channel=channel))
+        # what sampling must preserve: the continuous loop's counterparts of the designed poles (the designed
+        # ones themselves with an ideal inner loop); how far the inner loop moves them is the complete-loop claim
+        continuous = (mg.outer_axis_poles(grav, g.p, g.i, g.d, attitude_lag) if builtin
+                      else mg.inner_axis_poles(grav, g.p, g.i, g.d, channel))
+        targets = mg.counterparts(continuous, designed)
+        rates.append(mg.min_rate(grav, g.p, g.i, g.d, targets, tau=attitude_lag, channel=channel))
         sampled_poles = (mg.sampled_axis_poles(grav, g.p, g.i, g.d, rate, attitude_lag) if builtin
                          else mg.sampled_inner_axis_poles(grav, g.p, g.i, g.d, rate, channel))
-        deviations.append(mg.pole_deviation(sampled_poles, designed, rate))
+        deviations.append(mg.pole_deviation(sampled_poles, targets, rate))
         if axis == "z":
             low, high = mg.mass_margin(grav, g.p, g.i, g.d, g.damping_ratio)
             lighter.append(low)
@@ -193,7 +198,8 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         claims.append(_claim(f"outer loop stable with an attitude lag of {attitude_lag:g} s "
                              "(lag vs largest stable lag)", attitude_lag, lag_margin))
     outer = "sampled outer loop" if builtin else "sampled outer loop through the inner model"
-    claims.append(_claim(f"{outer} at {rate:g} Hz: designed poles within 5 % (largest deviation)",
+    which = "designed poles" if builtin and attitude_lag == 0 else "the continuous loop's designed-pole counterparts"
+    claims.append(_claim(f"{outer} at {rate:g} Hz: {which} within 5 % (largest deviation)",
                          max(deviations), 0.05))
     claims.append(_claim("controller rate at least the minimum for 5 % (Hz)", rate, min_rate, ">="))
 

@@ -38,6 +38,7 @@ __all__ = [
     "inner_axis_poles",
     "sampled_inner_axis_poles",
     "frequency_lag_margin",
+    "counterparts",
 ]
 
 
@@ -300,6 +301,33 @@ def frequency_lag_margin(design, axis):
         if high > 1e3:
             return math.inf
     return _bisect(stable, 0.0, high, iterations=50)
+
+
+def counterparts(poles, designed):
+    """The poles of a loop best matched one-to-one (relative distance) to the designed ones.
+
+    Parameters
+    ----------
+    poles : array_like of complex
+        Continuous poles of the loop (1/s), at least as many as ``designed``.
+    designed : iterable of complex
+        Designed poles (1/s).
+
+    Returns
+    -------
+    numpy.ndarray of complex
+        For each designed pole, in order, its counterpart (1/s); with an
+        ideal inner loop these are the designed poles themselves.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    poles = np.asarray(poles, dtype=complex)
+    designed = np.asarray(list(designed), dtype=complex)
+    cost = np.abs(designed[:, None] - poles[None, :]) / np.abs(designed)[:, None]
+    rows, cols = linear_sum_assignment(cost)
+    out = np.empty(designed.size, dtype=complex)
+    out[rows] = poles[cols]
+    return out
 
 
 def _sampled(gravity, p, i, d, rate, tau, channel):

@@ -68,6 +68,20 @@ def _options(args, design):
     return options
 
 
+def _simulate_inner(args, design, options):
+    """Fly through the design file's [inner] model (``quadsym.missions.inner_mission``); 6-DOF options refused."""
+    from quadsym.missions.inner_mission import simulate_inner
+
+    refused = [("--backend", args.backend, "python", "'python'"), ("--fault", args.fault, None, "not given"),
+               ("--mixer", args.mixer, "exact", "'exact'"), ("--no-motor-lag", args.no_motor_lag, False, "not given")]
+    for option, value, default, allowed in refused:
+        if value != default:
+            raise ParameterError(option, value, f"{allowed} with a design whose [inner] model is "
+                                                f"{design.inner.kind!r} (the vehicle is the inner model)")
+    keep = ("rate", "duration", "noise_std", "drop_rate", "seed")
+    return simulate_inner(design, args.scenario, args.controller, **{k: options[k] for k in keep})
+
+
 def _run(args):
     """Fly the scenario; print its metrics (or one JSON object) and write its files."""
     from quadsym.outputs.flight_files import flight_files
@@ -81,7 +95,10 @@ def _run(args):
     from quadsym.missions.mission import simulate
     from quadsym.sim.scenario_metrics import scenario_metrics
 
-    result = simulate(design, args.scenario, args.controller, backend=args.backend, **options)
+    if design.inner.builtin:
+        result = simulate(design, args.scenario, args.controller, backend=args.backend, **options)
+    else:
+        result = _simulate_inner(args, design, options)
     metrics = scenario_metrics(result, args.scenario)
     if args.backend == "c":
         import numpy as np
@@ -103,7 +120,8 @@ def _run(args):
     if args.json:
         print(json.dumps(report))
     else:
-        print(f"{args.scenario} with {args.controller}, design {design.name}, outer rate {options['rate']:g} Hz")
+        print(f"{args.scenario} with {args.controller}, design {design.name}, outer rate {options['rate']:g} Hz"
+              + ("" if design.inner.builtin else f", through the inner model ({design.inner.kind})"))
         for key, value in report.items():
             if key not in ("scenario", "controller", "paths"):
                 print(f"  {key:<18} {value if not isinstance(value, float) else f'{value:.6g}'}")

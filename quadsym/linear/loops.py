@@ -42,7 +42,8 @@ from quadsym.common.errors import ParameterError
 __all__ = ["PADE_ORDER", "LoopTransfer", "LoopMargins", "outer_controller", "inner_channel_transfer",
            "builtin_plant", "loop_transfer", "loop_margins", "axis_plant_state_space"]
 
-#: Order of the Pade approximation of a delay where a rational model is needed.
+#: Order of the Pade approximation of a delay where a rational model is needed (above about 8 the
+#: coefficients of python-control's pade are too ill-conditioned for a state-space realisation).
 PADE_ORDER = 6
 
 _AXES = ("x", "y", "z")
