@@ -11,7 +11,8 @@ first built, SymPy only by ``quadsym.derivations``.
 
 from quadsym.common.version import __version__
 from quadsym.laws.backstepping import backstepping_function
-from quadsym.design.design_file import design_from_mapping, load_design
+from quadsym.design.design_file import design_from_mapping, design_to_toml, load_design
+from quadsym.design.inner import InnerAxis, InnerModel
 from quadsym.common.errors import DesignFileError, ParameterError, QuadsymError, UnknownPresetError
 from quadsym.design.gains import AxisGains, DesignGains, design_gains, designed_roots
 from quadsym.laws.model import model_functions
@@ -30,6 +31,8 @@ __all__ = [
     "Design",
     "DesignFileError",
     "DesignGains",
+    "InnerAxis",
+    "InnerModel",
     "ParameterError",
     "QuadsymError",
     "UnknownPresetError",
@@ -38,6 +41,7 @@ __all__ = [
     "default_lam",
     "design_from_mapping",
     "design_gains",
+    "design_to_toml",
     "designed_roots",
     "integrator_initial_condition",
     "load_design",

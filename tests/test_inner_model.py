@@ -124,3 +124,13 @@ def test_example_file_loads():
     assert design.inner.kind == "second-order"
     assert design.inner.pitch.lag == 0.072 and design.inner.thrust.tau == 0.072
     assert tomllib.loads(EXAMPLE.read_text())["preset"] == "crazyflie"
+
+
+def test_readme_inner_example_is_the_example_file():
+    import re
+
+    blocks = re.findall(r"```toml\n(.*?)```", (REPO / "README.md").read_text(), flags=re.S)
+    assert blocks
+    shown = design_from_mapping(tomllib.loads(blocks[0]), source="README")
+    example = load_design(EXAMPLE)
+    assert shown.inner == example.inner and shown.axes == example.axes and shown.vehicle == preset("crazyflie").vehicle
