@@ -262,8 +262,10 @@ def _markdown(cert):
     lines = [
         f"# Verification certificate: design `{cert.design_name}`",
         "",
-        f"Controller rate {cert.rate:g} Hz; inner loop {'ideal' if cert.attitude_lag == 0 else f'a {cert.attitude_lag:g} s lag'} "
-        "in the outer-loop claims.",
+        (f"Controller rate {cert.rate:g} Hz; inner loop "
+         f"{'ideal' if cert.attitude_lag == 0 else f'a {cert.attitude_lag:g} s lag'} in the outer-loop claims."
+         if cert.inner.startswith("builtin") else
+         f"Controller rate {cert.rate:g} Hz; every loop claim uses the design's inner model."),
         "",
         f"Inner model of the complete loop: {cert.inner}.",
         "",
@@ -280,8 +282,9 @@ def _markdown(cert):
         "The paper's guarantee (Theorem 1) holds for the error dynamics with F~_d = 0, a perfect inner loop.",
         f"- The outer loop stays stable for a first-order attitude lag up to **{m['attitude_lag_s']:.3f} s**",
         "  (largest over axes of tau s^4 + s^3 + gD s^2 + gP s + gI having all roots in the left half-plane).",
-        f"- The controller must run at **{m['min_rate_hz']:.1f} Hz** or faster for the designed poles to stay within",
-        "  5 % of their continuous-time values.",
+        f"- The controller must run at **{m['min_rate_hz']:.1f} Hz** or faster for the designed poles (their",
+        "  counterparts in the continuous loop with the modelled inner loop) to stay within 5 % of their",
+        "  continuous-time values.",
         f"- The fixed gains tolerate a mass error of **{m['mass_error_pct']:.1f} %** (from {m['mass_error_range_pct'][0]:.1f} %",
         f"  to +{m['mass_error_range_pct'][1]:.1f} %) with the altitude loop stable and within 10 % of the designed zeta;",
         "  x and y do not depend on the mass once the thrust has settled at m g.",
@@ -318,7 +321,8 @@ def _markdown(cert):
                    [(axis, f"{row['designed'][0]:.4f}{row['designed'][1]:+.4f}j",
                      f"{row['found'][0]:.4f}{row['found'][1]:+.4f}j", f"{100 * row['deviation']:.2f} %")
                     for axis, rows in full["designed"].items() for row in rows])
-    lines += ["", "Other poles (attitude, yaw, motors): " + ", ".join(
+    others = "attitude, yaw, motors" if cert.inner.startswith("builtin") else "inner model, Pade approximations"
+    lines += ["", f"Other poles ({others}): " + ", ".join(
         f"{o['pole'][0]:.2f}{o['pole'][1]:+.2f}j (zeta {o['zeta']:.2f})" for o in full["others"]), "",
         "![poles](poles.png)", "", "![Lyapunov function](lyapunov.png)", "", "![error step response](step.png)", ""]
     return "\n".join(lines)
