@@ -134,3 +134,14 @@ def test_readme_inner_example_is_the_example_file():
     shown = design_from_mapping(tomllib.loads(blocks[0]), source="README")
     example = load_design(EXAMPLE)
     assert shown.inner == example.inner and shown.axes == example.axes and shown.vehicle == preset("crazyflie").vehicle
+
+
+def test_inner_from_table_is_the_file_form():
+    from quadsym.design.design_file import inner_from_table
+
+    table = {"model": "second-order", "pitch": dict(SECOND), "roll": {"model": "first-order", "tau_s": 0.04}}
+    model = inner_from_table(table)
+    assert model == design_from_mapping({"preset": "ardrone2", "inner": table}).inner
+    assert inner_from_table(model.to_table()) == model
+    with pytest.raises(DesignFileError, match=r"fit: inner\.pitch\.gain"):
+        inner_from_table({**table, "pitch": {**SECOND, "gain": -1}}, source="fit")

@@ -55,7 +55,7 @@ from quadsym.design.inner import AXIS_KINDS, CHANNELS, INNER_KINDS, InnerAxis, I
 from quadsym.design.params import AXES, DEFAULT_ATTITUDE, AxisDesign, Design, Vehicle
 from quadsym.design.presets import preset
 
-__all__ = ["load_design", "design_from_mapping", "design_to_toml"]
+__all__ = ["load_design", "design_from_mapping", "design_to_toml", "inner_from_table"]
 
 _MAX_FILE_BYTES = 1 << 20  # a design file is a few hundred bytes; refuse to read a huge one
 _TOP_KEYS = {"name", "preset", "vehicle", "design", "attitude", "inner"}
@@ -157,6 +157,34 @@ def _inner(table, source):
                 raise DesignFileError(f"{source}: missing table inner.{channel} (required with inner.model = "
                                       f"{kind!r})")
     return InnerModel(kind, **channels)
+
+
+def inner_from_table(table, source="inner"):
+    """The :class:`~quadsym.design.inner.InnerModel` of an ``[inner]`` table (parsed TOML or a plain dict).
+
+    The same keys as the design file (``model``; per channel ``model``,
+    ``tau_s`` or ``wn``, ``zeta``, ``lag_s``, ``delay_s``, ``gain``), so that a
+    fit (``quadsym.identify``) can be turned into a model, or written into a
+    design file, in one form.
+
+    Parameters
+    ----------
+    table : dict
+        The table, e.g. ``{"model": "second-order", "pitch": {"wn": 25.0, "zeta": 0.7}, "roll": {...}}``.
+    source : str, optional
+        Name used in error messages.
+
+    Returns
+    -------
+    InnerModel
+        The validated model.
+
+    Raises
+    ------
+    DesignFileError
+        Unknown or missing keys, wrong types, or values out of range (the key named).
+    """
+    return _inner(table, source)
 
 
 def _toml_value(value):
