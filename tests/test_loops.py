@@ -305,3 +305,18 @@ def test_outer_controller_is_the_pid_of_the_gains():
     c = outer_controller(DESIGN, "y")
     assert c(1j)[0][0] if np.ndim(c(1j)) else True
     assert complex(np.squeeze(c(2j))) == pytest.approx(G * (g.d * (2j) ** 2 + g.p * 2j + g.i) / 2j)
+
+
+@pytest.mark.parametrize("rate", [100.0, 20.0])
+@pytest.mark.parametrize("builtin", [True, False])
+def test_half_period_hold_is_close_to_the_exact_sampled_loop(rate, builtin):
+    """loop_transfer(rate=...)'s T/2 delay vs the exact sampled-data loop (c2d, forward-Euler integrator)."""
+    from quadsym.linear.loops import sampled_loop_margins
+
+    design = DESIGN if builtin else DESIGN.with_inner(_second_order(wn=25.0, zeta=0.7, lag=0.03))
+    approx = loop_transfer(design, "x", rate=rate).margins()
+    exact = sampled_loop_margins(design, "x", rate)
+    assert exact.phase_margin_deg == pytest.approx(approx.phase_margin_deg, abs=0.5)
+    assert exact.gain_margin_db == pytest.approx(approx.gain_margin_db, abs=0.2)
+    assert exact.crossover_rad_s == pytest.approx(approx.crossover_rad_s, rel=0.01)
+    assert exact.delay_margin_s == pytest.approx(approx.delay_margin_s, rel=0.02)
