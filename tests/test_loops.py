@@ -303,7 +303,6 @@ def test_simulate_inner_flies_a_mission_and_the_cli_uses_it(quadsym_exe, tmp_pat
 def test_outer_controller_is_the_pid_of_the_gains():
     g = design_gains(DESIGN).axes["y"]
     c = outer_controller(DESIGN, "y")
-    assert c(1j)[0][0] if np.ndim(c(1j)) else True
     assert complex(np.squeeze(c(2j))) == pytest.approx(G * (g.d * (2j) ** 2 + g.p * 2j + g.i) / 2j)
 
 
