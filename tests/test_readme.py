@@ -40,7 +40,7 @@ TIMING = "  wall_time_s"  # the one line that differs between runs
 
 
 def test_every_block_is_of_a_kind_the_tests_run():
-    assert {kind for kind, _ in BLOCKS} <= {"console", "python", "sh", "c", "bibtex"}
+    assert {kind for kind, _ in BLOCKS} <= {"console", "python", "sh", "c", "bibtex", "toml"}
     assert len(EXAMPLES) >= 5
 
 
@@ -133,3 +133,12 @@ def test_console_blocks_with_other_commands_run_in_order(block, clean_env, tmp_p
     done = subprocess.run(["bash", "-ec", "\n".join(commands)], capture_output=True, text=True, env=env,
                           cwd=tmp_path, timeout=600)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+
+
+@pytest.mark.parametrize("text", [b for kind, b in BLOCKS if kind == "toml"], ids=lambda t: t.splitlines()[0][:40])
+def test_design_file_examples_load(text, tmp_path):
+    from quadsym import design_gains, load_design
+
+    path = tmp_path / "design.toml"
+    path.write_text(text)
+    assert design_gains(load_design(path)).axes
