@@ -15,6 +15,8 @@ def _arguments(parser):
     parser.add_argument("--axis", default="roll,pitch", metavar="AXES", help="roll, pitch or roll,pitch (default both)")
     parser.add_argument("--model", choices=("second-order", "first-order"), default="second-order",
                         help="setpoint -> angle model with gain and dead time (default second-order)")
+    parser.add_argument("--vehicle", default="ardrone2", metavar="NAME",
+                        help="preset whose vehicle and outer design identified.toml starts from (default ardrone2)")
     parser.add_argument("--out", metavar="DIR", help="write identified.toml, identify.json, figures and report.md")
     parser.add_argument("--force", action="store_true", help="replace an existing --out")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -31,8 +33,11 @@ def _run(args):
             raise ParameterError("--out", args.out, "a directory name")
         if Path(args.out).exists() and not args.force:
             raise OutputExistsError(f"--out: {args.out} exists (use --force to replace it)")
+    from quadsym.design.presets import preset
+
+    preset(args.vehicle)  # an unknown vehicle is refused before the work
     result = identify(args.paths, axes=args.axis, model=args.model)
-    written = str(write_outputs(result, args.out, force=args.force)) if args.out is not None else None
+    written = str(write_outputs(result, args.out, force=args.force, vehicle=args.vehicle)) if args.out else None
     if args.json:
         print(json.dumps({**result.to_json(), "out": written}))
     else:

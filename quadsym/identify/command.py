@@ -183,12 +183,17 @@ def summary(result):
     return "\n".join(lines)
 
 
-def _toml(result):
+def _toml(result, vehicle="ardrone2"):
     fits = ", ".join(f"{a} {f.fit_percent:.1f} %" for a, f in result.axes.items())
     lines = ["# Closed-loop attitude response (setpoint -> angle) identified by quadsym identify",
              f"# source: {', '.join(result.source)}", f"# fit (NRMSE, as MATLAB compare): {fits}",
              "# PX4 frames (NED world, FRD body); in a z-up FLU frame pitch changes sign, the parameters do not",
-             "[inner]", f'model = "{result.model}"']
+             "# A whole design file: `quadsym verify --design identified.toml` certifies the outer law on this",
+             "# inner loop; `--outer-from-inner` takes the identified wn, zeta as the outer design (the paper's way).",
+             'name = "identified"',
+             f'preset = "{vehicle}"  # the vehicle (mass, inertia, rotors) and outer design: replace with yours,',
+             "                      # or give a [vehicle] and a [design] table (see examples/)",
+             "", "[inner]", f'model = "{result.model}"']
     for axis, fitted in result.axes.items():
         lines += ["", f"[inner.{axis}]"]
         lines += [f"{k} = {_round(v)!r}" + (f"  # {_UNITS[k]}" if _UNITS[k] else "") for k, v in fitted.params.items()]
@@ -255,7 +260,7 @@ def _report(result, data):
     return "\n".join(lines)
 
 
-def write_outputs(result, out_dir, force=False):
+def write_outputs(result, out_dir, force=False, vehicle="ardrone2"):
     """Write ``identified.toml``, ``identify.json``, ``fit_<axis>.png``, ``bode.png`` and ``report.md``.
 
     The files are written into a temporary sibling directory that is then renamed to
@@ -269,6 +274,8 @@ def write_outputs(result, out_dir, force=False):
         Directory to create.
     force : bool
         Replace ``out_dir`` if it exists.
+    vehicle : str, optional
+        The preset whose vehicle and outer design ``identified.toml`` starts from.
 
     Returns
     -------
@@ -287,7 +294,7 @@ def write_outputs(result, out_dir, force=False):
     tmp = staging_directory(out.parent, prefix=f".{out.name}.")
     try:
         data = result.to_json()
-        (tmp / "identified.toml").write_text(_toml(result))
+        (tmp / "identified.toml").write_text(_toml(result, vehicle))
         (tmp / "identify.json").write_text(json.dumps(data, indent=2) + "\n")
         for axis in result.axes:
             _fit_figure(result, axis, tmp / f"fit_{axis}.png")
