@@ -100,6 +100,7 @@ class _Mission:
     x0: np.ndarray
     c_controller: object = None
     track_started: bool = False
+    loop: object = run_loop
 
 
 def _check_options(noise_std, drop_rate, seed, backend):
@@ -169,6 +170,26 @@ def _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, 
                     c_controller=c_controller)
 
 
+def _place(mission, loop, start):
+    """The campaign's hooks: another loop runner, and a start off the origin (x, y in m, yaw in rad)."""
+    if loop is not None:
+        if not callable(loop) or mission.c_controller is not None:
+            raise ParameterError("loop", loop, "a callable like quadsym.sim.run_loop.run_loop (backend 'python')")
+        mission.loop = loop
+    if start is not None:
+        from quadsym.common.checks import finite
+
+        try:
+            x, y, yaw = (finite("start", v, "m, m, rad") for v in start)
+        except (TypeError, ValueError):
+            raise ParameterError("start", start, "(x, y, yaw) in m, m, rad") from None
+        from quadsym.sim.fsm import Command, FlightModeMachine
+
+        mission.x0[[0, 1, 8]] = x, y, yaw
+        mission.fsm = FlightModeMachine(mission.fsm.config, mission.fsm.trajectory)  # take off from there
+        mission.fsm.command(Command.TAKEOFF, 0.0, mission.x0[0:3])
+
+
 def _belief(s, dropped):
     """What the vehicle believes its position is, and whether the sample is fresh.
 
@@ -214,7 +235,7 @@ def _fly_chunk(mission, s, refs, motors, k, compiled):
     n = len(refs)
     start = time.perf_counter()
     if mission.c_controller is None:
-        states, commands = run_loop(mission.cfg, s, refs, mission.noise[k:k + n], mission.dropped[k:k + n], motors,
+        states, commands = mission.loop(mission.cfg, s, refs, mission.noise[k:k + n], mission.dropped[k:k + n], motors,
                                     compiled, mission.force[k:k + n])
     else:
         plant = mission.c_controller.run(s[:STATE_SIZE], refs, motors)
@@ -258,7 +279,7 @@ class _FlightLog:
 def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
              drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, compiled=True,
              chunk=0.1, track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate",
-             backend="python", faults=None):
+             backend="python", faults=None, loop=None, start=None):
     """Fly a scenario as in the paper, from the ground, driven by the flight-mode machine.
 
     Parameters
@@ -306,6 +327,13 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         During an outage the flight-mode machine gets no fresh position: it
         hovers where it believes it is after its ``position_timeout``, then
         lands (``quadsym.fsm``). Default none.
+    loop : callable, optional
+        Flies the compiled chunks in place of :func:`quadsym.sim.run_loop.run_loop`,
+        with its signature (``quadsym.campaign.loop.CampaignLoop``: the plant's
+        constants as run-time inputs). Default ``run_loop``.
+    start : tuple of 4 float, optional
+        Where the vehicle stands at t = 0: x, y (m) on the ground, and its
+        yaw (rad). Default (0, 0, 0).
 
     Returns
     -------
@@ -316,6 +344,7 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
                         reference_jumps=reference_jumps, faults=faults)
     mission = _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, seed, loop_options, chunk,
                       track_start, backend)
+    _place(mission, loop, start)
     log = _FlightLog(mission.x0)
     s = initial_loop_state(mission.cfg, mission.x0, np.zeros(3))
     k = 0

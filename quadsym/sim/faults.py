@@ -26,6 +26,12 @@ not know about.
   the backstepping integral of r = e_dot + lambda e still integrates the
   velocity.
 - The mass fault leaves the inertia as it is (a payload at the centre of mass).
+- ``inertia_scale``, ``thrust_scale``, ``drag_scale``, ``arm_scale``,
+  ``motor_lag_scale``: the real vehicle's principal moments, rotor thrust and
+  drag factors, arm length and motor time constant over the design's (an
+  identification that is off, a different propeller). Uncertainty campaigns
+  (``quadsym.campaign``) draw them per flight. A scaled inertia must still be
+  that of a rigid body (each moment at most the sum of the other two).
 
 Sensor noise and random packet loss are per-sample draws, given to
 :func:`quadsym.missions.mission.simulate` (``noise_std``, ``drop_rate``).
@@ -110,18 +116,41 @@ class Faults:
     position_outage : tuple of 2 float or None
         ``(start, duration)`` (s) of a motion-capture outage; ``duration`` may be
         ``inf`` (the link never comes back).
+    inertia_scale : tuple of 3 float
+        Real principal moments over the design's, per axis (-), each > 0.
+    thrust_scale : float
+        Real rotor thrust factor over the design's (-), > 0.
+    drag_scale : float
+        Real rotor drag factor over the design's (-), > 0.
+    arm_scale : float
+        Real arm length over the design's (-), > 0.
+    motor_lag_scale : float
+        Real motor time constant over the design's (-), > 0.
     """
 
     mass_scale: float = 1.0
     rotor_efficiency: tuple = (1.0, 1.0, 1.0, 1.0)
     gust: Gust = None
     position_outage: tuple = None
+    inertia_scale: tuple = (1.0, 1.0, 1.0)
+    thrust_scale: float = 1.0
+    drag_scale: float = 1.0
+    arm_scale: float = 1.0
+    motor_lag_scale: float = 1.0
 
     def __post_init__(self):
-        scale = _finite("mass_scale", self.mass_scale, "-")
-        if scale <= 0:
-            raise ParameterError("mass_scale", scale, "a ratio > 0")
-        object.__setattr__(self, "mass_scale", scale)
+        for name in ("mass_scale", "thrust_scale", "drag_scale", "arm_scale", "motor_lag_scale"):
+            scale = _finite(name, getattr(self, name), "-")
+            if scale <= 0:
+                raise ParameterError(name, scale, "a ratio > 0")
+            object.__setattr__(self, name, scale)
+        try:
+            inertia = tuple(_finite("inertia_scale", e, "-") for e in self.inertia_scale)
+        except TypeError:
+            raise ParameterError("inertia_scale", self.inertia_scale, "three ratios > 0") from None
+        if len(inertia) != 3 or not all(e > 0 for e in inertia):
+            raise ParameterError("inertia_scale", self.inertia_scale, "three ratios > 0")
+        object.__setattr__(self, "inertia_scale", inertia)
         try:
             eff = tuple(_finite("rotor_efficiency", e, "-") for e in self.rotor_efficiency)
         except TypeError:
@@ -151,7 +180,7 @@ class Faults:
         return self != NO_FAULTS
 
     def plant_vehicle(self, vehicle):
-        """The vehicle that is flown: ``vehicle`` with its mass scaled.
+        """The vehicle that is flown: ``vehicle`` with its mass, inertia, rotor factors, arm and motor lag scaled.
 
         Parameters
         ----------
@@ -161,12 +190,31 @@ class Faults:
         Returns
         -------
         Vehicle
-            ``vehicle`` itself if ``mass_scale`` is 1, else a copy with the
-            mass multiplied by ``mass_scale`` (inertia unchanged).
+            ``vehicle`` itself if every scale is 1, else a copy with each
+            quantity multiplied by its scale (the mass fault alone leaves the
+            inertia unchanged; the largest rotor speed is the design's).
+
+        Raises
+        ------
+        ParameterError
+            ``inertia_scale`` makes moments no rigid body has.
         """
         from dataclasses import replace
 
-        return vehicle if self.mass_scale == 1.0 else replace(vehicle, mass=vehicle.mass * self.mass_scale)
+        scales = dict(mass=self.mass_scale, thrust_factor=self.thrust_scale, drag_factor=self.drag_scale,
+                      arm_length=self.arm_scale, motor_time_constant=self.motor_lag_scale)
+        if all(v == 1.0 for v in scales.values()) and self.inertia_scale == (1.0, 1.0, 1.0):
+            return vehicle
+        changed = {name: getattr(vehicle, name) * v for name, v in scales.items() if v != 1.0}
+        if self.inertia_scale != (1.0, 1.0, 1.0):
+            changed["inertia"] = tuple(i * s for i, s in zip(vehicle.inertia, self.inertia_scale))
+        try:
+            return replace(vehicle, **changed)
+        except ParameterError as exc:
+            if exc.parameter == "inertia":
+                raise ParameterError("inertia_scale", self.inertia_scale, "scales that leave a rigid body's "
+                                     "moments (each <= the sum of the other two)") from None
+            raise
 
     def outage(self, t):
         """Whether the position link is down at times ``t`` (s): a boolean array.
