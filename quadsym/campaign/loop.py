@@ -1,0 +1,220 @@
+"""The closed loop with the *plant's* constants as run-time inputs, compiled once for a whole campaign.
+
+:func:`quadsym.sim.closed_loop.outer_period_function` bakes the plant
+(the design's vehicle with its :class:`~quadsym.sim.faults.Faults`) into the
+generated code, so every drawn vehicle would be a new compilation. Here the
+controller is built from the design exactly as there (``outer_update`` and
+``inner_update`` of ``quadsym.sim.closed_loop``, numbers baked in: the
+controller never changes), and the plant of ``quadsym.sim.plant`` is built
+with symbols for its mass, inertia, arm, thrust and drag factors, motor time
+constant, largest rotor speed and per-rotor efficiency. One compiled library
+then flies every vehicle of a campaign.
+
+:class:`CampaignLoop` has the signature of :func:`quadsym.sim.run_loop.run_loop`
+and is given to :func:`quadsym.missions.mission.simulate` as ``loop``: it
+reads the plant from the loop config (``cfg.plant_vehicle``,
+``cfg.faults.rotor_efficiency``) and adds a steady wind force. It flies what
+the baked loop flies, to rounding (``tests/test_campaign.py``).
+"""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+
+from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, REFERENCE_SIZE
+from quadsym.sim.plant import STATE_SIZE
+
+__all__ = ["PLANT_PARAMETERS", "plant_parameter_vector", "CampaignLoop"]
+
+#: The plant constants that are run-time inputs, in the order of the parameter vector.
+PLANT_PARAMETERS = ("mass", "inertia_x", "inertia_y", "inertia_z", "arm_length", "thrust_factor", "drag_factor",
+                    "motor_time_constant", "max_rotor_speed", "lift_1", "lift_2", "lift_3", "lift_4")
+
+_FUNCTIONS = {}
+_RUNNERS = {}
+
+
+def plant_parameter_vector(cfg):
+    """The plant constants of ``cfg`` (its design's vehicle with its faults) as the parameter vector.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop; its ``plant_vehicle`` and ``faults.rotor_efficiency`` are read.
+
+    Returns
+    -------
+    numpy.ndarray
+        :data:`PLANT_PARAMETERS`: mass (kg), inertia (kg m^2, 3), arm (m), thrust
+        factor (N s^2), drag factor (N m s^2), motor time constant (s), largest
+        rotor speed (rad/s), and the square roots of the rotor efficiencies (-, 4).
+    """
+    v = cfg.plant_vehicle
+    lift = [math.sqrt(e) for e in cfg.faults.rotor_efficiency]
+    return np.array([v.mass, *v.inertia, v.arm_length, v.thrust_factor, v.drag_factor, v.motor_time_constant,
+                     v.max_rotor_speed, *lift], dtype=float)
+
+
+def _controller_key(cfg):
+    """What the generated code depends on: everything of the config but the plant."""
+    lagged = cfg.motor_lag and cfg.design.vehicle.motor_time_constant > 0
+    return (cfg.design, cfg.controller, cfg.rate, cfg.inner_rate, cfg.mixer, lagged, cfg.tilt_limit,
+            cfg.reference_jumps)
+
+
+def _parametric_plant_step(dt, gravity, lagged):
+    """RK4 step ``(x, omega_cmd, force, p) -> x_next`` of ``quadsym.sim.plant`` with the plant's constants ``p``."""
+    import casadi as ca
+
+    from quadsym.laws.backend import casadi_ops
+    from quadsym.sim.plant import plant_rhs
+
+    ops = casadi_ops()
+    x = ca.SX.sym("x", STATE_SIZE)
+    cmd = ca.SX.sym("omega_cmd", 4)
+    force = ca.SX.sym("force", 3)
+    p = ca.SX.sym("p", len(PLANT_PARAMETERS))
+    vehicle = SimpleNamespace(mass=p[0], inertia=(p[1], p[2], p[3]), arm_length=p[4], thrust_factor=p[5],
+                              drag_factor=p[6], gravity=gravity)
+    tau_m, max_speed, lift = p[7], p[8], p[9:13]
+    target = ca.fmin(ca.fmax(cmd, 0), max_speed)
+
+    def f(state):
+        rigid = plant_rhs(ops, state[0:12], state[12:16] * lift, vehicle, force)
+        omega_dot = (target - state[12:16]) / tau_m if lagged else ca.SX.zeros(4)
+        return ca.vertcat(rigid, omega_dot)
+
+    x0 = x if lagged else ca.vertcat(x[0:12], target)
+    k1 = f(x0)
+    k2 = f(x0 + dt / 2 * k1)
+    k3 = f(x0 + dt / 2 * k2)
+    k4 = f(x0 + dt * k3)
+    x1 = x0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ca.Function("quadsym_campaign_plant_step", [x, cmd, force, p], [x1], {"cse": True})
+
+
+def _period_function(cfg):
+    """One outer period ``(s, ref, noise, dropped, motors_on, force, p) -> (s_next, command)``.
+
+    As ``quadsym.sim.closed_loop.outer_period_function``, with the position-outage
+    branch always present (it acts only where ``dropped`` is 2) and the force always applied.
+    """
+    key = _controller_key(cfg)
+    if key in _FUNCTIONS:
+        return _FUNCTIONS[key]
+    import casadi as ca
+
+    from quadsym.sim.closed_loop import inner_update, outer_update
+
+    s = ca.SX.sym("s", LOOP_STATE_SIZE)
+    ref = ca.SX.sym("ref", REFERENCE_SIZE)
+    noise = ca.SX.sym("noise", 6)
+    dropped = ca.SX.sym("dropped")
+    motors_on = ca.SX.sym("motors_on")
+    force = ca.SX.sym("force", 3)
+    p = ca.SX.sym("p", len(PLANT_PARAMETERS))
+    x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
+    fresh = x[0:6] + noise
+    measured = ca.if_else(dropped > 0.5, last, fresh)
+    period = 1.0 / cfg.rate
+    onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
+    measured = ca.if_else(dropped > 1.5, onboard, measured)
+    cmd, integ_next, _ = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
+    step = _parametric_plant_step(1.0 / cfg.inner_rate, cfg.design.vehicle.gravity, key[5])
+    for _ in range(cfg.inner_steps):
+        omega_cmd, att = inner_update(cfg, x, att, cmd, active=motors_on)
+        x = step(x, motors_on * omega_cmd, force, p)
+    s_next = ca.vertcat(x, att, integ_next, measured, ref[0:3])
+    fn = ca.Function("quadsym_campaign_period", [s, ref, noise, dropped, motors_on, force, p], [s_next, cmd],
+                     ["s", "ref", "noise", "dropped", "motors_on", "force", "p"], ["s_next", "command"],
+                     {"cse": True})
+    _FUNCTIONS[key] = fn
+    return fn
+
+
+def _runner(cfg, periods, compiled):
+    """The K-period run ``(s0, refs, noise, dropped, motors, force, p)`` of ``cfg``'s controller, built once."""
+    key = (_controller_key(cfg), periods, compiled)
+    if key not in _RUNNERS:
+        import casadi as ca
+
+        period = _period_function(cfg)
+        s = ca.MX.sym("s", LOOP_STATE_SIZE)
+        refs = ca.MX.sym("refs", REFERENCE_SIZE, periods)
+        noise = ca.MX.sym("noise", 6, periods)
+        dropped = ca.MX.sym("dropped", 1, periods)
+        motors = ca.MX.sym("motors", 1, periods)
+        force = ca.MX.sym("force", 3, periods)
+        p = ca.MX.sym("p", len(PLANT_PARAMETERS))
+        acc = period.mapaccum("quadsym_campaign_acc", periods, 1)
+        states, commands = acc(s, refs, noise, dropped, motors, force, ca.repmat(p, 1, periods))
+        run = ca.Function(f"quadsym_campaign_run{periods}", [s, refs, noise, dropped, motors, force, p],
+                          [states, commands])
+        if compiled:
+            from quadsym.sim.compile import CompileError, compile_function, compiler_available
+
+            if compiler_available():
+                try:
+                    run = compile_function(run)
+                except CompileError:
+                    pass  # CasADi's virtual machine: slower, same numbers
+        if len(_RUNNERS) > 64:
+            _RUNNERS.clear()
+        _RUNNERS[key] = run
+    return _RUNNERS[key]
+
+
+class CampaignLoop:
+    """:func:`quadsym.sim.run_loop.run_loop` with the plant's constants as inputs, plus a steady wind.
+
+    Parameters
+    ----------
+    wind : tuple of 3 float, optional
+        A steady force on the body added to every period's force (N, Earth frame). Default none.
+    """
+
+    def __init__(self, wind=(0.0, 0.0, 0.0)):
+        self.wind = np.asarray(wind, dtype=float).reshape(3)
+
+    def __call__(self, cfg, s0, references, noise=None, dropped=None, motors_on=None, compiled=True, force=None):
+        """Iterate the closed loop of ``cfg`` for ``len(references)`` outer periods.
+
+        Parameters
+        ----------
+        cfg : LoopConfig
+            The loop; the controller from its design, the plant from its faults.
+        s0 : (31,) array
+            Loop state at the start.
+        references : (K, 9) array
+            References at the start of each period (m, m/s, m/s^2).
+        noise : (K, 6) array, optional
+            Measurement noise (m, m/s). Default 0.
+        dropped : (K,) array, optional
+            0 arrived, 1 lost, 2 position link down. Default 0.
+        motors_on : (K,) array, optional
+            Default 1.
+        compiled : bool
+            Compile to C (cached on disk) when a compiler is available.
+        force : (K, 3) array, optional
+            External force during each period (N, Earth frame), the wind added. Default 0.
+
+        Returns
+        -------
+        states : (K, 31) array
+            Loop state at the end of each period.
+        commands : (K, 5) array
+            Commands held during each period.
+        """
+        from quadsym.sim.buffers import evaluate
+
+        references = np.ascontiguousarray(references, dtype=float)
+        k = len(references)
+        noise = np.zeros((k, 6)) if noise is None else np.ascontiguousarray(noise, dtype=float)
+        dropped = np.zeros(k) if dropped is None else np.ascontiguousarray(dropped, dtype=float)
+        motors_on = np.ones(k) if motors_on is None else np.ascontiguousarray(motors_on, dtype=float)
+        force = np.zeros((k, 3)) if force is None else np.asarray(force, dtype=float)
+        force = np.ascontiguousarray(force + self.wind)
+        run = _runner(cfg, k, compiled)
+        return evaluate(run, [s0, references, noise, dropped, motors_on, force, plant_parameter_vector(cfg)],
+                        [(k, LOOP_STATE_SIZE), (k, COMMAND_SIZE)])

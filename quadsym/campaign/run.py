@@ -1,0 +1,235 @@
+"""Run a campaign: its flights on this process, on local processes, or on a Dask cluster; then its summary.
+
+The flights are split into batches, each a task (``quadsym.campaign.flights.fly_batch``)
+that returns records of scalars only: memory grows with the number of flights by
+one small record each, never by a trajectory. The records are put in flight
+order, so the result depends on the spec alone, not on who flew what: flight
+``k`` draws from ``SeedSequence(seed, spawn_key=(k,))``. The worst flights are
+re-flown afterwards, by their index, to keep their paths.
+
+- ``workers = 1`` (and no scheduler): this process, one flight after another.
+- ``workers > 1``: a ``concurrent.futures.ProcessPoolExecutor`` with the
+  ``spawn`` start method (safe with CasADi and threads; each worker imports
+  quadsym and loads the compiled loop once, from the disk cache the parent
+  filled first).
+- ``scheduler = "tcp://HOST:PORT"``: the same tasks on a Dask distributed
+  cluster (``distributed.Client``); its workers need quadsym installed.
+"""
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from quadsym.common.errors import ParameterError
+
+__all__ = ["CampaignResult", "run_campaign", "summarise", "worst_flights"]
+
+
+@dataclass
+class CampaignResult:
+    """A flown campaign.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        What was flown.
+    records : list of dict
+        One per flight, in flight order (``quadsym.campaign.flights.fly_flight``).
+    summary : dict
+        :func:`summarise` of the records.
+    worst : dict
+        Flight index -> SimulationResult of the worst flights (re-flown).
+    wall_time_s : float
+        Time the flights took (s), re-flights excluded.
+    workers : int
+        Processes (or Dask workers) that flew them.
+    """
+
+    spec: object
+    records: list
+    summary: dict
+    worst: dict = field(default_factory=dict)
+    wall_time_s: float = 0.0
+    workers: int = 1
+
+    def table(self):
+        """The records as columns: name -> NumPy array (no pandas needed).
+
+        Returns
+        -------
+        dict
+            Column name -> array of one value per flight.
+        """
+        names = list(self.records[0])
+        return {name: np.array([r[name] for r in self.records]) for name in names}
+
+
+def _batches(n, parts):
+    """Flight indices in ``parts`` or more contiguous batches, at most 64 flights each."""
+    size = max(1, min(64, math.ceil(n / max(1, parts))))
+    return [list(range(start, min(n, start + size))) for start in range(0, n, size)]
+
+
+def _warm_up(spec):
+    """Compile (or load from the disk cache) the loop once here, before any worker asks for it."""
+    from quadsym.campaign.flights import fly_flight, nominal_spec
+
+    fly_flight(nominal_spec(spec), 0)
+
+
+def _serial(spec, progress):
+    from quadsym.campaign.flights import fly_flight
+
+    records = []
+    for k in range(spec.flights):
+        records.append(fly_flight(spec, k))
+        progress(1)
+    return records
+
+
+def _processes(spec, workers, progress):
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from quadsym.campaign.flights import fly_batch
+
+    records = []
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures = [pool.submit(fly_batch, spec, batch) for batch in _batches(spec.flights, 4 * workers)]
+        for future in as_completed(futures):
+            done = future.result()
+            records.extend(done)
+            progress(len(done))
+    return records
+
+
+def _dask(spec, scheduler, progress):
+    from distributed import Client, as_completed
+
+    from quadsym.campaign.flights import fly_batch
+
+    records = []
+    with Client(scheduler, set_as_default=False) as client:
+        workers = max(1, len(client.scheduler_info().get("workers", {})))
+        futures = [client.submit(fly_batch, spec, batch, pure=False)
+                   for batch in _batches(spec.flights, 4 * workers)]
+        for future in as_completed(futures):
+            done = future.result()
+            records.extend(done)
+            progress(len(done))
+    return records, workers
+
+
+def worst_flights(records, count):
+    """Indices of the ``count`` worst flights: failed ones first, then by largest position error.
+
+    Parameters
+    ----------
+    records : list of dict
+        The campaign's records.
+    count : int
+        How many.
+
+    Returns
+    -------
+    list of int
+        Flight indices, worst first.
+    """
+    def badness(r):
+        error = r["max_error_m"] if math.isfinite(r["max_error_m"]) else math.inf
+        return (not r["failed"], -error, r["flight"])
+
+    return [r["flight"] for r in sorted(records, key=badness)[:count]]
+
+
+def summarise(spec, records, confidence=0.95):
+    """The summary of a campaign's records.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    records : list of dict
+        Its records.
+    confidence : float
+        Confidence level of the bounds, in (0, 1).
+
+    Returns
+    -------
+    dict
+        ``flights``, ``successes``, ``success_rate``, ``confidence``,
+        ``clopper_pearson`` and ``wilson`` (two-sided intervals),
+        ``lower_bound`` (one-sided Clopper-Pearson), ``failures`` (count per
+        kind), ``metrics`` (quantiles per metric, ``quadsym.campaign.stats``)
+        and ``worst`` (index, seed, failure and largest error of the 10 worst flights).
+    """
+    from quadsym.campaign.flights import METRICS
+    from quadsym.campaign.stats import binomial_interval, lower_bound, quantiles
+
+    n = len(records)
+    successes = sum(1 for r in records if not r["failed"])
+    kinds = {}
+    for r in records:
+        if r["failed"]:
+            kinds[r["failure"]] = kinds.get(r["failure"], 0) + 1
+    by_index = {r["flight"]: r for r in records}
+    return {
+        "flights": n, "successes": successes, "success_rate": successes / n, "confidence": confidence,
+        "clopper_pearson": list(binomial_interval(successes, n, confidence, "clopper-pearson")),
+        "wilson": list(binomial_interval(successes, n, confidence, "wilson")),
+        "lower_bound": lower_bound(successes, n, confidence),
+        "failures": dict(sorted(kinds.items())),
+        "metrics": {name: {"unit": unit, **quantiles([r[name] for r in records])} for name, unit in METRICS.items()},
+        "worst": [{"flight": k, "seed": by_index[k]["seed"], "failure": by_index[k]["failure"],
+                   "max_error_m": by_index[k]["max_error_m"]} for k in worst_flights(records, 10)],
+    }
+
+
+def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5):
+    """Fly every flight of ``spec`` and summarise them.
+
+    Parameters
+    ----------
+    spec : CampaignSpec
+        The campaign.
+    workers : int
+        Local processes (>= 1); ignored with ``scheduler``.
+    scheduler : str, optional
+        Address of a Dask distributed scheduler (``tcp://HOST:PORT``) to fly the flights on.
+    progress : callable, optional
+        ``progress(n)`` after every ``n`` flights done (a progress bar's ``update``).
+    keep_worst : int
+        How many of the worst flights to re-fly and keep whole (>= 0).
+
+    Returns
+    -------
+    CampaignResult
+        Records in flight order, the summary and the worst flights.
+    """
+    from numbers import Integral
+
+    from quadsym.campaign.flights import fly_flight
+
+    if isinstance(workers, bool) or not isinstance(workers, Integral) or workers < 1:
+        raise ParameterError("workers", workers, "an integer >= 1")
+    if isinstance(keep_worst, bool) or not isinstance(keep_worst, Integral) or keep_worst < 0:
+        raise ParameterError("keep_worst", keep_worst, "an integer >= 0")
+    if scheduler is not None and (not isinstance(scheduler, str) or "://" not in scheduler):
+        raise ParameterError("scheduler", scheduler, "an address such as tcp://127.0.0.1:8786")
+    progress = progress or (lambda n: None)
+    start = time.perf_counter()
+    if scheduler is not None:
+        records, workers = _dask(spec, scheduler, progress)
+    elif workers > 1 and spec.flights > 1:
+        _warm_up(spec)
+        records = _processes(spec, min(workers, spec.flights), progress)
+    else:
+        records = _serial(spec, progress)
+        workers = 1
+    wall = time.perf_counter() - start
+    records.sort(key=lambda r: r["flight"])
+    worst = {k: fly_flight(spec, k, keep=True)[1] for k in worst_flights(records, keep_worst)}
+    return CampaignResult(spec, records, summarise(spec, records), worst, wall, workers)
