@@ -107,7 +107,7 @@ def _processes(spec, workers, progress):
 
 
 def _dask(spec, scheduler, progress):
-    from distributed import Client, as_completed
+    from distributed import Client
 
     from quadsym.campaign.flights import fly_batch
 
@@ -116,7 +116,7 @@ def _dask(spec, scheduler, progress):
         workers = max(1, len(client.scheduler_info().get("workers", {})))
         futures = [client.submit(fly_batch, spec, batch, pure=False)
                    for batch in _batches(spec.flights, 4 * workers)]
-        for future in as_completed(futures):
+        for future in futures:  # in order: the progress lags the fastest worker by a batch at most
             done = future.result()
             records.extend(done)
             progress(len(done))

@@ -29,8 +29,7 @@ have (a mass ratio <= 0, a probability >= 1), are errors naming the key.
 The draws of flight ``k`` of a campaign of seed ``S`` come from
 ``numpy.random.default_rng(SeedSequence(S, spawn_key=(k,)))`` (the k-th child
 of ``SeedSequence(S).spawn``), in the order of :data:`QUANTITIES`, then the
-wind's and the gust's directions (uniform on [0, 2 pi) rad), then the seed of
-the flight's noise and packet-loss draws: a flight is re-flown from ``(S, k)``
+seed of the flight's noise and packet-loss draws: a flight is re-flown from ``(S, k)``
 alone, whatever ran the other flights.
 """
 
@@ -62,8 +61,12 @@ QUANTITIES = {
                          {"dist": "normal", "rel_std": 0.02}),
     "wind": (1, "steady horizontal wind force, fraction of the design's m g (-)", "-", "[0", None, 0.0,
              {"dist": "uniform", "low": 0.0, "high": 0.02}),
+    "wind_direction": (1, "where the wind blows to, from the x axis (rad)", "rad", None, None, 0.0,
+                       {"dist": "uniform", "low": 0.0, "high": 2 * math.pi}),
     "gust": (1, "peak of a horizontal 1 - cosine gust, fraction of the design's m g (-)", "-", "[0", None, 0.0,
              {"dist": "uniform", "low": 0.0, "high": 0.1}),
+    "gust_direction": (1, "where the gust pushes to, from the x axis (rad)", "rad", None, None, 0.0,
+                       {"dist": "uniform", "low": 0.0, "high": 2 * math.pi}),
     "gust_start": (1, "when the gust begins (s)", "s", "[0", None, 14.0, {"dist": "uniform", "low": 10.0, "high": 20.0}),
     "gust_duration": (1, "how long the gust lasts (s)", "s", 0.0, None, 2.0,
                       {"dist": "uniform", "low": 1.0, "high": 3.0}),
@@ -277,6 +280,5 @@ def draw_flight(uncertainty, seed, flight):
         else:
             suffixes = {3: ("x", "y", "z"), 4: ("1", "2", "3", "4"), 2: ("x", "y")}[count]
             drawn.update({f"{name}_{s}": float(v) for s, v in zip(suffixes, values)})
-    drawn["wind_direction"], drawn["gust_direction"] = (float(v) for v in rng.uniform(0.0, 2 * math.pi, 2))
     drawn["seed"] = int(rng.integers(0, 2**31 - 1))
     return drawn
