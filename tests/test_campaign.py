@@ -296,3 +296,23 @@ def test_bad_options_exit_2(args, words, capsys):
 def test_every_quantity_is_documented():
     for name, (count, what, unit, *_rest) in QUANTITIES.items():
         assert count >= 1 and what and f"({unit})" in what, name
+
+
+# --- the certificate's campaign claim ---------------------------------------------------------------
+
+def test_certificate_campaign_claim_is_the_one_sided_bound(tmp_path):
+    from quadsym.verify.certificate import certify, write_certificate
+
+    plain = certify(DESIGN, fly=False)
+    assert "campaign" not in plain.details and not any("flights under" in c.name for c in plain.claims)
+    n = 6
+    cert = certify(DESIGN, fly=False, campaign=n)
+    assert len(cert.claims) == len(plain.claims) + 1
+    claim = cert.claims[-1]
+    c = cert.details["campaign"]
+    assert claim.relation == ">=" and claim.bound == 0.99
+    assert claim.value == pytest.approx(lower_bound(c["successes"], n), rel=1e-12)
+    # 6 flights cannot show 99 % at 95 % confidence (it takes 299 without a failure): the claim fails honestly
+    assert not claim.passed and c["successes"] <= n
+    write_certificate(cert, tmp_path)
+    assert f"Of {n} figure-8 flights" in (tmp_path / "certificate.md").read_text()

@@ -98,7 +98,11 @@ def _claim(name, value, bound, relation="<="):
     return Claim(name, bool(passed and math.isfinite(value)), float(value), float(bound), relation)
 
 
-def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
+#: Success probability a campaign claim certifies, and its confidence.
+CAMPAIGN_TARGET, CAMPAIGN_CONFIDENCE = 0.99, 0.95
+
+
+def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, campaign=0, workers=1):
     """Verify a design.
 
     Parameters
@@ -113,6 +117,13 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         Gains to verify instead of the design's own (to check that corrupted gains are caught).
     fly : bool
         Fly the scenarios (Assumption 3 and the Lyapunov function along a flight).
+    campaign : int
+        Also fly this many figure-8 missions under the default uncertainty
+        (``quadsym.campaign``) and claim that the success probability is at
+        least 99 % with 95 % confidence (one-sided Clopper-Pearson bound; it
+        takes 299 flights without a failure to pass). Default 0: no campaign.
+    workers : int
+        Local processes of the campaign.
 
     Returns
     -------
@@ -199,6 +210,8 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         details["lyapunov_along_flight"] = {k: v for k, v in flight.items() if not isinstance(v, np.ndarray)}
         details["max_tilt_rad"] = tilts
         figures["flight"] = flight
+    if campaign:
+        claims.append(_campaign_claim(design, rate, campaign, workers, details))
     margins = {
         "attitude_lag_s": lag_margin,
         "min_rate_hz": min_rate,
@@ -206,6 +219,28 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True):
         "mass_error_range_pct": [100.0 * min(lighter), 100.0 * min(heavier)],
     }
     return Certificate(design.name, rate, attitude_lag, claims, margins, details, figures)
+
+
+def _campaign_claim(design, rate, flights, workers, details):
+    """Fly ``flights`` uncertain figure-8 missions; the claim on their success probability's lower bound."""
+    from numbers import Integral
+
+    from quadsym.campaign.flights import CampaignSpec
+    from quadsym.campaign.run import run_campaign
+    from quadsym.common.errors import ParameterError
+
+    if isinstance(flights, bool) or not isinstance(flights, Integral) or flights < 0:
+        raise ParameterError("campaign", flights, "a number of flights >= 0")
+    result = run_campaign(CampaignSpec(design, int(flights), "figure8", "pid", seed=0, rate=rate), workers=workers,
+                          keep_worst=0)
+    s = result.summary
+    s = {k: s[k] for k in ("flights", "successes", "success_rate", "clopper_pearson", "wilson", "lower_bound",
+                           "failures", "worst")}
+    details["campaign"] = s
+    return _claim(f"{flights} figure-8 flights under the default uncertainty (quadsym.campaign): success probability "
+                  f">= {100 * CAMPAIGN_TARGET:g} % with {100 * CAMPAIGN_CONFIDENCE:g} % confidence "
+                  f"({s['successes']}/{flights} succeeded; one-sided Clopper-Pearson lower bound)",
+                  s["lower_bound"], CAMPAIGN_TARGET, ">=")
 
 
 def _markdown(cert):
@@ -249,6 +284,15 @@ def _markdown(cert):
             f"- Along a simulated figure-8 with the exact law, L_dot > 0 on {100 * f['positive_fraction']:.1f} % of the samples",
             f"  (largest {f['max_L_dot']:.3g}); there the median |F~_d| is {f['force_error_where_positive']:.3g} N, against "
             f"{f['force_error_elsewhere']:.3g} N elsewhere: the increase comes from the inner loop's force error.",
+        ]
+    if "campaign" in cert.details:
+        c = cert.details["campaign"]
+        low, high = c["clopper_pearson"]
+        lines += [
+            f"- Of {c['flights']} figure-8 flights over the default uncertain plant and disturbances, "
+            f"{c['successes']} succeeded",
+            f"  (95 % Clopper-Pearson interval {100 * low:.2f}-{100 * high:.2f} %; failures: "
+            f"{', '.join(f'{k} {v}' for k, v in c['failures'].items()) or 'none'}).",
         ]
     lines += ["", "## Poles of the complete loop (continuous), designed ones identified", ""]
     lines += table(["axis", "designed", "found", "deviation"],

@@ -19,6 +19,10 @@ def _arguments(parser):
     parser.add_argument("--out", metavar="DIR", help="write certificate.md, certificate.json and figures here")
     parser.add_argument("--force", action="store_true", help="overwrite an existing certificate")
     parser.add_argument("--no-flights", action="store_true", help="skip the simulated flights (faster)")
+    parser.add_argument("--campaign", type=int, default=0, metavar="N",
+                        help="also claim >= 99 %% success with 95 %% confidence over N uncertain figure-8 flights "
+                             "(299 without a failure pass)")
+    parser.add_argument("--workers", type=int, default=1, metavar="W", help="local processes of --campaign")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -29,13 +33,18 @@ def _run(args):
     lag = number("--attitude-lag", args.attitude_lag)
     if lag < 0:
         raise UsageError(f"--attitude-lag must be >= 0 (s), got {args.attitude_lag!r}")
+    if args.campaign < 0:
+        raise UsageError(f"--campaign must be a number of flights >= 0, got {args.campaign}")
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.out is not None:
         from quadsym.verify.certificate import CERTIFICATE_FILES
 
         check_out(args.out, CERTIFICATE_FILES, args.force)
     from quadsym.verify.certificate import certify, write_certificate
 
-    cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights)
+    cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights, campaign=args.campaign,
+                   workers=args.workers)
     paths = {}
     if args.out is not None:
         paths = write_staged(args.out, args.force, lambda directory: write_certificate(cert, directory))
