@@ -5,8 +5,17 @@ t = 10 s, then hover and land, with the flight-mode machine
 (``quadsym.sim.fsm``) consulted between chunks of 0.1 s. The steps of
 :func:`simulate` are named functions: :func:`_set_up` (options checked,
 disturbances drawn), :func:`_fsm_tick` (the machine's commands and update),
-:func:`_chunk_setpoints`, :func:`_fly_chunk` (the compiled loop, or the
-exported C), :class:`_FlightLog` (logging) and :meth:`_FlightLog.result`.
+:func:`_fly_chunk` (the compiled loop, or the exported C), :func:`_horizon`
+and :func:`_fly_ahead` (the look-ahead), :class:`_FlightLog` (logging) and
+:meth:`_FlightLog.result`.
+
+Look-ahead: between the events the mission knows in advance the machine
+mostly keeps its mode, so the flight is flown ahead in long compiled runs with
+the setpoints of the current mode, and the machine is then consulted at every
+chunk start flown through, on the states flown; the flight is kept up to the
+first consultation that switches modes and flown on from there. Each kept
+period had the inputs it would have had with the machine consulted first, so
+the numbers are the same (``tests/test_mission_speed.py``).
 """
 
 import math
@@ -213,13 +222,6 @@ def _fsm_tick(mission, t, position, fresh):
     fsm.update(t, position, fresh)
 
 
-def _chunk_setpoints(fsm, times):
-    """References (n, 9) and motor switches (n,) of the machine at ``times``."""
-    setpoints = [fsm.setpoint(tt) for tt in times]
-    motors = np.array([1.0 if sp.motors_on else 0.0 for sp in setpoints])
-    return _reference_rows(setpoints), motors
-
-
 def _start_integrator(mission, s, refs):
     """Start the integrator where the PID equals the backstepping law (``quadsym.laws.pid``)."""
     lam = np.array([ax.lam for ax in mission.cfg.design.axes.values()])
@@ -249,37 +251,75 @@ class _FlightLog:
     """The rows of a flight as it is flown, and the :class:`SimulationResult` they make."""
 
     def __init__(self, x0):
-        self.t, self.x, self.ref, self.cmd, self.mode, self.integrator = [0.0], [x0.copy()], [], [], [], []
+        self.t, self.x, self.ref, self.cmd, self.mode, self.integrator = [np.zeros(1)], [x0[None, :].copy()], [], [], [], []
         self.wall = 0.0
 
-    def append(self, fsm, times, period, states, commands):
-        self.t.extend(times + period)
-        self.x.extend(states[:, :STATE_SIZE])
-        self.integrator.extend(states[:, 19:22])
-        # log the reference at the time of the state logged with it (the end of each period)
-        self.ref.extend(_reference_rows([fsm.setpoint(tt + period) for tt in times]))
-        self.cmd.extend(commands)
-        self.mode.extend([fsm.mode.name] * len(times))
+    def append(self, mode, times, period, states, commands, references):
+        """Log periods flown in ``mode``; ``references`` are the machine's at the end of each period."""
+        self.t.append(times + period)
+        self.x.append(states[:, :STATE_SIZE])
+        self.integrator.append(states[:, 19:22])
+        self.ref.append(references)
+        self.cmd.append(commands)
+        self.mode.extend([mode] * len(times))
 
     def result(self, mission):
         from quadsym.sim.fsm import FlightModeMachine
 
         first = _reference_rows([FlightModeMachine().setpoint(0.0)])
         first[0, 0:3] = mission.x0[0:3]
-        reference = np.vstack([first, np.asarray(self.ref)])
-        command = np.vstack([np.asarray(self.cmd), np.asarray(self.cmd[-1]).reshape(1, -1)])
+        reference = np.vstack([first, *self.ref])
+        commands = np.vstack(self.cmd)
+        command = np.vstack([commands, commands[-1:]])
         return SimulationResult(
-            t=np.asarray(self.t), state=np.asarray(self.x), reference=reference, command=command,
+            t=np.concatenate(self.t), state=np.vstack(self.x), reference=reference, command=command,
             mode=[self.mode[0]] + self.mode, track_window=(mission.track_start, min(mission.end, mission.duration)),
             config=mission.cfg, wall_time_s=self.wall, transitions=list(mission.fsm.history),
-            integrator=np.asarray(self.integrator),
+            integrator=np.vstack(self.integrator),
         )
+
+
+#: Sizes of the compiled runs a look-ahead is flown in (periods): a few libraries, each compiled once.
+_PIECES = (1000, 100, 10)
+
+
+def _horizon(mission, k):
+    """Where a look-ahead from period ``k`` stops: the first chunk start at or after the next event the
+    mission knows in advance (the Track and Safe-land commands, the end of the path), or the end."""
+    from quadsym.sim.fsm import FlightMode
+
+    fsm, period, step = mission.fsm, mission.period, mission.periods_per_chunk
+    events = [mission.land_at]
+    if not mission.track_started:
+        events.append(mission.track_start)
+    if fsm.mode is FlightMode.PATH_TRACK and math.isfinite(fsm.trajectory.duration):
+        events.append(fsm.history[-1][0] + fsm.trajectory.duration)
+    end = mission.total
+    for event in events:
+        index = int(math.ceil((event - 1e-9) / period))
+        if index > k:
+            end = min(end, k + step * int(math.ceil((index - k) / step)))
+    return max(end, min(k + step, mission.total))
+
+
+def _fly_ahead(mission, s, refs, motors, k, compiled):
+    """Fly ``len(refs)`` periods in pieces of :data:`_PIECES` (and what is left): (states, commands, wall)."""
+    n, done, parts, wall = len(refs), 0, [], 0.0
+    while done < n:
+        size = next((p for p in _PIECES if p <= n - done), n - done)
+        states, commands, spent = _fly_chunk(mission, s, refs[done:done + size], motors[done:done + size], k + done,
+                                             compiled)
+        parts.append((states, commands))
+        wall += spent
+        s = states[-1]
+        done += size
+    return np.vstack([p[0] for p in parts]), np.vstack([p[1] for p in parts]), wall
 
 
 def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
              drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, compiled=True,
              chunk=0.1, track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate",
-             backend="python", faults=None, loop=None, start=None):
+             backend="python", faults=None, loop=None, start=None, lookahead=True):
     """Fly a scenario as in the paper, from the ground, driven by the flight-mode machine.
 
     Parameters
@@ -334,6 +374,13 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     start : tuple of 4 float, optional
         Where the vehicle stands at t = 0: x, y (m) on the ground, and its
         yaw (rad). Default (0, 0, 0).
+    lookahead : bool
+        Fly ahead in long compiled runs to the next event the mission knows
+        in advance (Track, Safe land, end of the path), as if the flight-mode
+        machine held its mode, then consult it at every chunk start flown
+        through and keep the flight up to the first that switches: the same
+        numbers as consulting it before every chunk (False), several times
+        faster (python backend; the C backend always consults it first).
 
     Returns
     -------
@@ -347,19 +394,40 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     _place(mission, loop, start)
     log = _FlightLog(mission.x0)
     s = initial_loop_state(mission.cfg, mission.x0, np.zeros(3))
-    k = 0
+    k, ticked = 0, False
     while k < mission.total:
-        t = k * mission.period
-        position, fresh = _belief(s, mission.dropped[k])
-        _fsm_tick(mission, t, position, fresh)
-        times = t + mission.period * np.arange(min(mission.periods_per_chunk, mission.total - k))
-        refs, motors = _chunk_setpoints(mission.fsm, times)
+        fsm, period = mission.fsm, mission.period
+        if not ticked:
+            position, fresh = _belief(s, mission.dropped[k])
+            _fsm_tick(mission, k * period, position, fresh)
+        ticked = False
+        starts = [k]
+        if lookahead and mission.c_controller is None and fsm.mode.name not in ("IDLE", "LAND_EMERGENCY"):
+            # fly ahead to the next known event as if the machine held its mode, then consult it at every
+            # chunk start flown through: the flight is kept up to the first that switches (same numbers)
+            starts = list(range(k, _horizon(mission, k), mission.periods_per_chunk))
+        times = np.concatenate([j * period + period * np.arange(min(mission.periods_per_chunk, mission.total - j))
+                                for j in starts])
+        refs, motors = fsm.setpoints(times)
         if k == 0:
             _start_integrator(mission, s, refs)
-            log.integrator.append(s[19:22].copy())
-        states, commands, wall = _fly_chunk(mission, s, refs, motors, k, compiled)
+            log.integrator.append(s[None, 19:22].copy())
+        logged, _ = fsm.setpoints(times + period)  # the reference at the time of each state logged
+        mode = fsm.mode.name
+        if len(starts) == 1:
+            states, commands, wall = _fly_chunk(mission, s, refs, motors, k, compiled)
+        else:
+            states, commands, wall = _fly_ahead(mission, s, refs, motors, k, compiled)
         log.wall += wall
-        log.append(mission.fsm, times, mission.period, states, commands)
-        s = states[-1].copy()
-        k += len(times)
+        kept = len(times)
+        for j in starts[1:]:
+            position, fresh = _belief(states[j - k - 1], mission.dropped[j])
+            switches = len(fsm.history)
+            _fsm_tick(mission, j * period, position, fresh)
+            if len(fsm.history) != switches:
+                kept, ticked = j - k, True
+                break
+        log.append(mode, times[:kept], period, states[:kept], commands[:kept], logged[:kept])
+        s = states[kept - 1].copy()
+        k += kept
     return log.result(mission)

@@ -416,6 +416,66 @@ class FlightModeMachine:
                         _trajectory_vector("trajectory velocity", vel, "m/s"),
                         _trajectory_vector("trajectory acceleration", acc, "m/s^2"), True, mode)
 
+    def setpoints(self, times):
+        """:meth:`setpoint` at many times in the current mode, as arrays (the same numbers).
+
+        Parameters
+        ----------
+        times : array_like, shape (n,)
+            Times (s), not decreasing.
+
+        Returns
+        -------
+        references : numpy.ndarray, shape (n, 9)
+            Position (m), velocity (m/s) and acceleration (m/s^2) of each setpoint.
+        motors_on : numpy.ndarray, shape (n,)
+            1.0 where the motors are on, else 0.0.
+        """
+        t = np.asarray(times, dtype=float).reshape(-1)
+        n = t.size
+        mode, cfg = self.mode, self.config
+        out = np.zeros((n, 9))
+        motors = np.ones(n)
+        if mode in (FlightMode.IDLE, FlightMode.LAND_EMERGENCY):
+            out[:, 0:3] = self._position
+            motors[:] = 0.0
+            return out, motors
+        if mode is FlightMode.HOVER:
+            out[:, 0:3] = self._hover_point
+            return out, motors
+        elapsed = np.maximum(t - self._mode_t, 0.0)
+        x, y, z0 = self._anchor
+        out[:, 0], out[:, 1] = x, y
+        if mode is FlightMode.TAKEOFF:
+            gap = cfg.hover_point[2] - z0
+            climbed = cfg.climb_rate * elapsed
+            direction = math.copysign(1.0, gap)
+            ramp = climbed < abs(gap)
+            out[:, 2] = np.where(ramp, z0 + direction * climbed, cfg.hover_point[2])
+            out[:, 5] = np.where(ramp, direction * cfg.climb_rate, 0.0)
+            return out, motors
+        if mode is FlightMode.LAND_SAFE:
+            z = z0 - cfg.descent_rate * elapsed
+            down = z > 0.0
+            out[:, 2] = np.where(down, z, 0.0)
+            out[:, 5] = np.where(down, -cfg.descent_rate, 0.0)
+            return out, motors
+        # PATH_TRACK: quadsym's trajectories evaluate arrays (elementwise, the numbers of one-at-a-time
+        # calls: tests/test_mission_speed.py); any other object one time at a time, as setpoint() does
+        from quadsym.sim.trajectories import Trajectory
+
+        duration = self.trajectory.duration
+        if isinstance(self.trajectory, Trajectory):
+            pos, vel, acc = self.trajectory.evaluate(np.minimum(elapsed, duration))
+            out[:] = np.hstack([pos, vel, acc])
+        else:
+            for i, e in enumerate(elapsed):
+                pos, vel, acc = self.trajectory.evaluate(min(float(e), duration))
+                out[i] = np.concatenate([np.ravel(pos), np.ravel(vel), np.ravel(acc)])
+        if not np.all(np.isfinite(out)):
+            raise ParameterError("trajectory", self.trajectory, "finite positions, velocities and accelerations")
+        return out, motors
+
     # ----------------------------------------------------------------------------------------------
     def _switch(self, t, target, reason, anchor=None, hover_point=None):
         """Enter ``target`` at time ``t`` (s), recording the transition in ``history``."""
