@@ -42,6 +42,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_gains_startup.py
 	$(BIN)/python benchmarks/bench_simulation.py
 	$(BIN)/python benchmarks/bench_lyapunov.py
+	$(BIN)/python benchmarks/bench_campaign.py
 
 errata: $(STAMP)
 	$(BIN)/python -m quadsym.derivations.errata

@@ -33,6 +33,7 @@ PLANT_PARAMETERS = ("mass", "inertia_x", "inertia_y", "inertia_z", "arm_length",
 
 _FUNCTIONS = {}
 _RUNNERS = {}
+_LAST = {}
 
 
 def plant_parameter_vector(cfg):
@@ -135,33 +136,43 @@ def _period_function(cfg):
 
 def _runner(cfg, periods, compiled):
     """The K-period run ``(s0, refs, noise, dropped, motors, force, p)`` of ``cfg``'s controller, built once."""
+    last = _LAST.get((id(cfg), periods, compiled))
+    if last is not None and last[0] is cfg:  # the config object of the last call: no hashing of the design
+        return last[1]
     key = (_controller_key(cfg), periods, compiled)
     if key not in _RUNNERS:
-        import casadi as ca
+        def build():
+            import casadi as ca
 
-        period = _period_function(cfg)
-        s = ca.MX.sym("s", LOOP_STATE_SIZE)
-        refs = ca.MX.sym("refs", REFERENCE_SIZE, periods)
-        noise = ca.MX.sym("noise", 6, periods)
-        dropped = ca.MX.sym("dropped", 1, periods)
-        motors = ca.MX.sym("motors", 1, periods)
-        force = ca.MX.sym("force", 3, periods)
-        p = ca.MX.sym("p", len(PLANT_PARAMETERS))
-        acc = period.mapaccum("quadsym_campaign_acc", periods, 1)
-        states, commands = acc(s, refs, noise, dropped, motors, force, ca.repmat(p, 1, periods))
-        run = ca.Function(f"quadsym_campaign_run{periods}", [s, refs, noise, dropped, motors, force, p],
-                          [states, commands])
+            period = _period_function(cfg)
+            s = ca.MX.sym("s", LOOP_STATE_SIZE)
+            refs = ca.MX.sym("refs", REFERENCE_SIZE, periods)
+            noise = ca.MX.sym("noise", 6, periods)
+            dropped = ca.MX.sym("dropped", 1, periods)
+            motors = ca.MX.sym("motors", 1, periods)
+            force = ca.MX.sym("force", 3, periods)
+            p = ca.MX.sym("p", len(PLANT_PARAMETERS))
+            acc = period.mapaccum("quadsym_campaign_acc", periods, 1)
+            states, commands = acc(s, refs, noise, dropped, motors, force, ca.repmat(p, 1, periods))
+            return ca.Function(f"quadsym_campaign_run{periods}", [s, refs, noise, dropped, motors, force, p],
+                               [states, commands])
+
+        run = None
         if compiled:
-            from quadsym.sim.compile import CompileError, compile_function, compiler_available
+            from quadsym.sim.compile import CompileError, compile_by_key, compiler_available
 
             if compiler_available():
-                try:
-                    run = compile_function(run)
+                try:  # compiled before for this controller: loaded without building the graph
+                    run = compile_by_key(f"campaign {key[0]!r} {periods}", build)
                 except CompileError:
                     pass  # CasADi's virtual machine: slower, same numbers
+        run = build() if run is None else run
         if len(_RUNNERS) > 64:
             _RUNNERS.clear()
         _RUNNERS[key] = run
+    if len(_LAST) > 64:
+        _LAST.clear()
+    _LAST[(id(cfg), periods, compiled)] = (cfg, _RUNNERS[key])
     return _RUNNERS[key]
 
 
@@ -176,6 +187,20 @@ class CampaignLoop:
 
     def __init__(self, wind=(0.0, 0.0, 0.0)):
         self.wind = np.asarray(wind, dtype=float).reshape(3)
+
+    def prepare(self, cfg, periods, compiled=True):
+        """Load (or build and compile) the ``periods``-period run of ``cfg``'s controller now.
+
+        Parameters
+        ----------
+        cfg : LoopConfig
+            The loop.
+        periods : int
+            Outer periods of the run (>= 1).
+        compiled : bool
+            Compile to C (cached on disk) when a compiler is available.
+        """
+        _runner(cfg, int(periods), compiled)
 
     def __call__(self, cfg, s0, references, noise=None, dropped=None, motors_on=None, compiled=True, force=None):
         """Iterate the closed loop of ``cfg`` for ``len(references)`` outer periods.

@@ -27,7 +27,7 @@ import numpy as np
 from quadsym.common.errors import ParameterError
 from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, LoopConfig
 from quadsym.sim.plant import STATE_SIZE, hover_state
-from quadsym.sim.run_loop import initial_loop_state, run_loop
+from quadsym.sim.run_loop import initial_loop_state, prepare_loop, run_loop
 
 __all__ = ["TRACK_START", "SimulationResult", "simulate"]
 
@@ -56,7 +56,9 @@ class SimulationResult:
     config : LoopConfig
         The loop flown.
     wall_time_s : float
-        Time spent simulating (s).
+        Time spent flying (s): the flight-mode machine, the setpoints, the
+        compiled loop and the logging; not the set-up before (options,
+        disturbances, loading or building the compiled loop).
     transitions : list
         The flight-mode machine's history.
     integrator : (n, 3) array
@@ -295,11 +297,25 @@ def _horizon(mission, k):
     if fsm.mode is FlightMode.PATH_TRACK and math.isfinite(fsm.trajectory.duration):
         events.append(fsm.history[-1][0] + fsm.trajectory.duration)
     end = mission.total
+    if fsm.mode in (FlightMode.TAKEOFF, FlightMode.LAND_SAFE):
+        # these end when the vehicle reaches a height, at a time the mission does not know: look a second
+        # ahead at a time, so that little is flown past the switch and flown again
+        end = min(end, k + step * int(math.ceil(1.0 / (period * step))))
     for event in events:
         index = int(math.ceil((event - 1e-9) / period))
         if index > k:
             end = min(end, k + step * int(math.ceil((index - k) / step)))
     return max(end, min(k + step, mission.total))
+
+
+def _prepare(mission, compiled):
+    """Load (or build) now the compiled runs the flight will use, so that its wall time is the flight's."""
+    prepare = prepare_loop if mission.loop is run_loop else getattr(mission.loop, "prepare", None)
+    if prepare is None or mission.c_controller is not None:
+        return
+    step, total = mission.periods_per_chunk, mission.total
+    for size in sorted({p for p in (*_PIECES, step) if p <= total} | ({total % step} - {0})):
+        prepare(mission.cfg, size, compiled)
 
 
 def _fly_ahead(mission, s, refs, motors, k, compiled):
@@ -370,7 +386,9 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     loop : callable, optional
         Flies the compiled chunks in place of :func:`quadsym.sim.run_loop.run_loop`,
         with its signature (``quadsym.campaign.loop.CampaignLoop``: the plant's
-        constants as run-time inputs). Default ``run_loop``.
+        constants as run-time inputs); its method ``prepare(cfg, periods,
+        compiled)``, if it has one, is called before the flight, as
+        :func:`quadsym.sim.run_loop.prepare_loop` is for ``run_loop``. Default ``run_loop``.
     start : tuple of 4 float, optional
         Where the vehicle stands at t = 0: x, y (m) on the ground, and its
         yaw (rad). Default (0, 0, 0).
@@ -392,6 +410,8 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
     mission = _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, seed, loop_options, chunk,
                       track_start, backend)
     _place(mission, loop, start)
+    _prepare(mission, compiled)
+    start = time.perf_counter()
     log = _FlightLog(mission.x0)
     s = initial_loop_state(mission.cfg, mission.x0, np.zeros(3))
     k, ticked = 0, False
@@ -418,7 +438,6 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
             states, commands, wall = _fly_chunk(mission, s, refs, motors, k, compiled)
         else:
             states, commands, wall = _fly_ahead(mission, s, refs, motors, k, compiled)
-        log.wall += wall
         kept = len(times)
         for j in starts[1:]:
             position, fresh = _belief(states[j - k - 1], mission.dropped[j])
@@ -430,4 +449,5 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         log.append(mode, times[:kept], period, states[:kept], commands[:kept], logged[:kept])
         s = states[kept - 1].copy()
         k += kept
+    log.wall = time.perf_counter() - start
     return log.result(mission)

@@ -3,6 +3,12 @@
 Used to run closed loops at C speed. Libraries are cached by a hash of the
 generated source, in ``$QUADSYM_CACHE`` or ``~/.cache/quadsym``; a compile
 failure raises :class:`CompileError` with the compiler's message.
+
+:func:`compile_by_key` skips even building the Function when a library was
+compiled for the same key before: it is found by a digest of the key, of
+quadsym's own source files and of CasADi's version, so a new process loads
+the loop in milliseconds instead of building it symbolically again; any
+change to the code or the configuration gives another digest.
 """
 
 import hashlib
@@ -12,7 +18,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-__all__ = ["CompileError", "cache_directory", "compile_function", "compiler_available"]
+__all__ = ["CompileError", "cache_directory", "compile_function", "compiler_available", "compile_by_key"]
 
 _FLAGS = ("-O3", "-fPIC", "-shared", "-std=c99")
 
@@ -75,6 +81,14 @@ def compile_function(fn, cc="cc", flags=_FLAGS):
     """
     import casadi as ca
 
+    name, lib = _library(fn, cc, flags)
+    return ca.external(name, str(lib))
+
+
+def _library(fn, cc, flags):
+    """Generate and compile ``fn`` (or find the cached build): its name and the library's path."""
+    import casadi as ca
+
     if not compiler_available(cc):
         raise CompileError(f"no C compiler {cc!r} on PATH")
     name = fn.name()
@@ -95,4 +109,59 @@ def compile_function(fn, cc="cc", flags=_FLAGS):
             partial.unlink(missing_ok=True)
             raise CompileError(f"{cc} failed on {src.name}: {proc.stderr.strip()[:2000]}")
         os.replace(partial, lib)  # atomic: concurrent builds never load a half-written library
+    return name, lib
+
+
+_SOURCE_DIGEST = []
+
+
+def _source_digest():
+    """Digest of every .py file of the installed quadsym package (once per process)."""
+    if not _SOURCE_DIGEST:
+        root = Path(__file__).resolve().parents[1]
+        h = hashlib.sha256()
+        for path in sorted(root.rglob("*.py")):
+            h.update(str(path.relative_to(root)).encode())
+            h.update(path.read_bytes())
+        _SOURCE_DIGEST.append(h.hexdigest())
+    return _SOURCE_DIGEST[0]
+
+
+def compile_by_key(key, build, cc="cc", flags=_FLAGS):
+    """The compiled library of ``build()``, found by ``key`` without building when compiled before.
+
+    Parameters
+    ----------
+    key : str
+        What the Function is made of (e.g. the repr of a loop configuration and a period count);
+        with quadsym's source files and CasADi's version it names the library.
+    build : callable
+        ``build()`` returns the casadi.Function, called only when no library has that key yet.
+    cc : str
+        C compiler command.
+    flags : sequence of str
+        Compiler flags.
+
+    Returns
+    -------
+    casadi.Function
+        The compiled function.
+
+    Raises
+    ------
+    CompileError
+        If the compiler is missing or fails.
+    """
+    import casadi as ca
+
+    digest = hashlib.sha256("\n".join([key, _source_digest(), ca.__version__, cc, *flags]).encode()).hexdigest()[:20]
+    index = cache_directory() / f"key_{digest}.txt"
+    if index.exists():
+        name, _, lib = index.read_text().strip().partition("\n")
+        if name and Path(lib).exists():
+            return ca.external(name, lib)
+    name, lib = _library(build(), cc, flags)
+    partial = index.with_suffix(f".part{os.getpid()}")
+    partial.write_text(f"{name}\n{lib}\n")
+    os.replace(partial, index)  # atomic, as the library
     return ca.external(name, str(lib))

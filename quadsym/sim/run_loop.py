@@ -12,30 +12,59 @@ from quadsym.common.errors import ParameterError
 from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, REFERENCE_SIZE, outer_period_function
 from quadsym.sim.plant import STATE_SIZE
 
-__all__ = ["run_loop", "initial_loop_state"]
+__all__ = ["run_loop", "initial_loop_state", "prepare_loop"]
 
 _RUNNERS = {}
 
 
+_LAST = {}
+
+
 def _runner(cfg, periods, compiled):
     """The K-period run Function of ``cfg`` (built once per (cfg, K, compiled))."""
+    last = _LAST.get((id(cfg), periods, compiled))
+    if last is not None and last[0] is cfg:  # the same config object as last time: no hashing of the design
+        return last[1]
     key = (cfg, periods, compiled)
     if key not in _RUNNERS:
         # the whole K-period loop is generated and compiled (a C loop calling the period function):
         # about 25 % faster than CasADi's mapaccum calling a compiled period function K times
-        run = outer_period_function(cfg).mapaccum("quadsym_run", periods, 1)
+        def build():
+            return outer_period_function(cfg).mapaccum("quadsym_run", periods, 1)
+
+        run = None
         if compiled:
-            from quadsym.sim.compile import CompileError, compile_function, compiler_available
+            from quadsym.sim.compile import CompileError, compile_by_key, compiler_available
 
             if compiler_available():
-                try:
-                    run = compile_function(run)
+                try:  # a library compiled before for this config is loaded without building the graph
+                    run = compile_by_key(f"run_loop {cfg._key()!r} {periods}", build)
                 except CompileError:
                     pass  # fall back to CasADi's virtual machine: slower, same numbers
+        run = build() if run is None else run
         if len(_RUNNERS) > 64:
             _RUNNERS.clear()
         _RUNNERS[key] = run
+    if len(_LAST) > 64:
+        _LAST.clear()
+    _LAST[(id(cfg), periods, compiled)] = (cfg, _RUNNERS[key])
     return _RUNNERS[key]
+
+
+def prepare_loop(cfg, periods, compiled=True):
+    """Load (or build and compile) the ``periods``-period run of ``cfg`` now, so that flying it later
+    spends no time on it.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop: design, law, rates, limits.
+    periods : int
+        The number of outer periods of the run (>= 1).
+    compiled : bool
+        Compile to C (cached) when a compiler is available.
+    """
+    _runner(cfg, int(periods), compiled)
 
 
 def initial_loop_state(cfg, plant_state, integrator):
