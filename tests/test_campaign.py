@@ -316,3 +316,21 @@ def test_certificate_campaign_claim_is_the_one_sided_bound(tmp_path):
     assert not claim.passed and c["successes"] <= n
     write_certificate(cert, tmp_path)
     assert f"Of {n} figure-8 flights" in (tmp_path / "certificate.md").read_text()
+
+
+def test_progress_bar_only_on_a_terminal_and_not_with_json(monkeypatch, capsys):
+    import io
+    import sys
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    for extra, shown in (((), True), (("--json",), False)):
+        terminal = Terminal()
+        monkeypatch.setattr(sys, "stderr", terminal)
+        assert _cli("campaign", "--flights", "2", "--scenario", "hover", "--duration", "10.5", "--workers", "1",
+                    "--worst", "0", *extra) == 0
+        assert ("2/2" in terminal.getvalue()) is shown, terminal.getvalue()
+    monkeypatch.undo()
+    capsys.readouterr()

@@ -77,3 +77,30 @@ def test_lookahead_cases_switch_between_known_events():
     for r in (outage, lossy):
         reasons = [h[3] for h in r.transitions]
         assert "position timeout" in reasons, reasons
+
+
+def test_compiled_loop_is_found_by_key_without_building(tmp_path, monkeypatch):
+    import casadi as ca
+
+    from quadsym.sim.compile import compile_by_key, compiler_available
+
+    if not compiler_available():
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("QUADSYM_CACHE", str(tmp_path))
+    built = []
+
+    def build():
+        x = ca.SX.sym("x")
+        built.append(1)
+        return ca.Function("quadsym_test_square", [x], [x * x])
+
+    first = compile_by_key("a key", build)
+    again = compile_by_key("a key", build)
+    other = compile_by_key("another key", build)
+    assert len(built) == 2  # the second call loaded the library its key names
+    assert float(first(3.0)) == float(again(3.0)) == float(other(3.0)) == 9.0
+
+
+def test_wall_time_is_the_flight():
+    r = m.simulate(DESIGN, "hover", duration=12.0)
+    assert 0 < r.wall_time_s < 5.0
