@@ -334,3 +334,10 @@ def test_progress_bar_only_on_a_terminal_and_not_with_json(monkeypatch, capsys):
         assert ("2/2" in terminal.getvalue()) is shown, terminal.getvalue()
     monkeypatch.undo()
     capsys.readouterr()
+
+
+@pytest.mark.parametrize("args, words", [(("--campaign", "-1"), "--campaign"), (("--workers", "0"), "--workers")])
+def test_verify_campaign_bad_input_exits_2(args, words, capsys):
+    assert _cli("verify", "--no-flights", *args) == 2
+    err = capsys.readouterr().err
+    assert words in err and len(err.strip().splitlines()) == 1

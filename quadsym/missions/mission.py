@@ -389,7 +389,7 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         constants as run-time inputs); its method ``prepare(cfg, periods,
         compiled)``, if it has one, is called before the flight, as
         :func:`quadsym.sim.run_loop.prepare_loop` is for ``run_loop``. Default ``run_loop``.
-    start : tuple of 4 float, optional
+    start : tuple of 3 float, optional
         Where the vehicle stands at t = 0: x, y (m) on the ground, and its
         yaw (rad). Default (0, 0, 0).
     lookahead : bool
