@@ -107,7 +107,11 @@ def _processes(spec, workers, progress):
 
 
 def _dask(spec, scheduler, progress):
-    from distributed import Client
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ParameterError("scheduler", scheduler, "used with dask[distributed] installed "
+                                                     "(pip install 'quadsym[campaign]')") from None
 
     from quadsym.campaign.flights import fly_batch
 

@@ -118,7 +118,7 @@ def _run(args):
     if args.flight is not None:
         raise UsageError("--flight K goes with --replay DIR")
     spec = _spec(args)
-    workers = os.cpu_count() or 1 if args.workers is None else args.workers
+    workers = (os.cpu_count() or 1) if args.workers is None else args.workers
     if workers < 1:
         raise ParameterError("--workers", workers, "an integer >= 1")
     if args.worst < 0:
