@@ -187,6 +187,7 @@ class CampaignLoop:
 
     def __init__(self, wind=(0.0, 0.0, 0.0)):
         self.wind = np.asarray(wind, dtype=float).reshape(3)
+        self._plant = (None, None)  # (config, its parameter vector): a flight calls with one config
 
     def prepare(self, cfg, periods, compiled=True):
         """Load (or build and compile) the ``periods``-period run of ``cfg``'s controller now.
@@ -241,5 +242,7 @@ class CampaignLoop:
         force = np.zeros((k, 3)) if force is None else np.asarray(force, dtype=float)
         force = np.ascontiguousarray(force + self.wind)
         run = _runner(cfg, k, compiled)
-        return evaluate(run, [s0, references, noise, dropped, motors_on, force, plant_parameter_vector(cfg)],
+        if self._plant[0] is not cfg:
+            self._plant = (cfg, plant_parameter_vector(cfg))
+        return evaluate(run, [s0, references, noise, dropped, motors_on, force, self._plant[1]],
                         [(k, LOOP_STATE_SIZE), (k, COMMAND_SIZE)])
