@@ -14,6 +14,10 @@ re-flown afterwards, by their index, to keep their paths.
   filled first).
 - ``scheduler = "tcp://HOST:PORT"``: the same tasks on a Dask distributed
   cluster (``distributed.Client``); its workers need quadsym installed.
+
+Bit-identical records need the same compiled loop everywhere: workers on
+other machines must compile it with the same compiler and flags (or fall back
+to CasADi's virtual machine, whose numbers may differ in the last bits).
 """
 
 import math
