@@ -25,12 +25,26 @@ from quadsym.campaign.run import run_campaign
 SPEED_UP_TARGET = 1.7
 
 
+def _cpu_seconds():
+    """CPU time of this process and of its reaped children (the pool's workers) (s)."""
+    import resource
+
+    total = 0.0
+    for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN):
+        usage = resource.getrusage(who)
+        total += usage.ru_utime + usage.ru_stime
+    return total
+
+
 def _campaign(spec, workers):
+    cpu = _cpu_seconds()
     start = time.perf_counter()
     result = run_campaign(spec, workers=workers, keep_worst=0)
     wall = time.perf_counter() - start  # pool start-up included: what a user waits for
+    cpu = _cpu_seconds() - cpu  # the pool's workers are reaped when run_campaign returns
     simulated = sum(r["sim_time_s"] for r in result.records)
     return {"workers": workers, "wall_s": wall, "flights_per_s": spec.flights / wall, "rtf": simulated / wall,
+            "cpu_ms_per_flight": 1e3 * cpu / spec.flights, "cores_busy": cpu / wall,
             "success_rate": result.summary["success_rate"], "records": result.records}
 
 
@@ -103,10 +117,13 @@ def main(argv=None):
     same = all(len(r["records"]) == len(runs[0]["records"]) and all(
         same_record(a, b) for a, b in zip(r["records"], runs[0]["records"])) for r in runs)
     cli = _cli(args.scenario, args.cli_repeats)
-    print(f"{args.flights} flights of {args.scenario} (default uncertainty), {cores} cores")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"{args.flights} flights of {args.scenario} (default uncertainty), {cores} cores, load average "
+          f"{load:.1f} when done (other processes compete for the cores: compare CPU per flight)")
     for r in runs:
         print(f"  {r['workers']:>2} worker(s): {r['wall_s']:7.2f} s  {r['flights_per_s']:7.2f} flights/s  "
-              f"real-time factor {r['rtf']:7.0f}  success {100 * r['success_rate']:.1f} %")
+              f"real-time factor {r['rtf']:7.0f}  CPU {r['cpu_ms_per_flight']:5.1f} ms/flight on "
+              f"{r['cores_busy']:.2f} cores  success {100 * r['success_rate']:.1f} %")
     one = runs[0]
     for r in runs[1:]:
         ratio = r["flights_per_s"] / one["flights_per_s"]

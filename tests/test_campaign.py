@@ -255,11 +255,13 @@ def test_campaign_writes_its_table_summary_and_figures(campaign_dir):
     assert same_record(fly_flight(spec, worst), records[worst])  # the worst flight, re-flown, is its record
 
 
-def test_replay_reflies_a_flight_equal_to_its_record(campaign_dir, capsys):
+def test_replay_reflies_a_flight_equal_to_its_record(campaign_dir, capsys, tmp_path):
     capsys.readouterr()
-    assert _cli("campaign", "--replay", str(campaign_dir), "--flight", "4", "--json") == 0
+    assert _cli("campaign", "--replay", str(campaign_dir), "--flight", "4", "--json", "--out", str(tmp_path / "f")) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["matches_record"] is True and out["record"]["flight"] == 4
+    assert (tmp_path / "f" / "hover_pid.csv").exists()  # the flight's own files, as quadsym simulate writes them
+    assert _cli("campaign", "--replay", str(campaign_dir), "--flight", "6") == 2  # there are flights 0 to 5
 
 
 def test_out_without_force_refuses_to_overwrite(campaign_dir, capsys):
