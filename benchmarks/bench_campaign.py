@@ -42,7 +42,7 @@ def _campaign(spec, workers):
     result = run_campaign(spec, workers=workers, keep_worst=0)
     wall = time.perf_counter() - start  # pool start-up included: what a user waits for
     cpu = _cpu_seconds() - cpu  # the pool's workers are reaped when run_campaign returns
-    simulated = sum(r["sim_time_s"] for r in result.records)
+    simulated = sum(r["sim_time_s"] for r in result.records if r["sim_time_s"] == r["sim_time_s"])  # not NaN
     return {"workers": workers, "wall_s": wall, "flights_per_s": spec.flights / wall, "rtf": simulated / wall,
             "cpu_ms_per_flight": 1e3 * cpu / spec.flights, "cores_busy": cpu / wall,
             "success_rate": result.summary["success_rate"], "records": result.records}

@@ -134,7 +134,8 @@ def _fake(z=0.75, phi=0.0, error=0.0, mode="HOVER", n=5):
     reference = np.zeros((n, 9))
     reference[:, 2] = state[:, 2]
     reference[-1, 0] = error
-    return SimpleNamespace(state=state, reference=reference, mode=[mode] * n,
+    return SimpleNamespace(state=state, reference=reference, mode=[mode] * n, t=np.arange(n) * 0.01,
+                           track_window=(10.0, 22.0), transitions=[],
                            config=SimpleNamespace(tilt_limit=math.pi / 6))
 
 
@@ -149,6 +150,24 @@ def test_classify_flight_kinds():
     nan = _fake()
     nan.state[2, 3] = math.nan
     assert classify_flight(nan) == (True, "diverged")
+    late = _fake(mode="TAKEOFF")
+    late.t = late.t + 11.5  # past the track start and never tracking
+    assert classify_flight(late) == (True, "incomplete")
+    lost = _fake()
+    lost.transitions = [(3.0, "HOVER", "HOVER", "position timeout")]
+    assert classify_flight(lost) == (True, "incomplete")
+
+
+def test_a_vehicle_too_heavy_to_fly_and_one_that_blows_up_are_failures():
+    # 2.5 times the design mass: the rotors give at most 2 m g (sqrt(2) Omega_h), it never leaves the ground
+    heavy = CampaignSpec(DESIGN, 1, "hover", duration=12.0, uncertainty=_fixed(mass={"dist": "fixed", "value": 2.5}))
+    record = fly_flight(heavy, 0)
+    assert record["failure"] == "incomplete" and record["max_tilt_rad"] < 0.01
+    # a motor lag of 0.3 ms is stiff beyond what RK4 at 500 Hz integrates: the state blows up
+    stiff = CampaignSpec(DESIGN, 1, "hover", duration=12.0,
+                         uncertainty=_fixed(motor_time_constant={"dist": "fixed", "value": 0.01}))
+    record, flight = fly_flight(stiff, 0, keep=True)
+    assert record["failure"] == "diverged" and flight is None and math.isnan(record["max_error_m"])
 
 
 # --- known answers --------------------------------------------------------------------------------

@@ -14,7 +14,14 @@ A flight fails when, in this order of precedence:
   (the loop clips its commands at the limit; beyond it plus a margin the
   inner loop has lost the attitude);
 - ``fly_away``: the position error ``||xi_d - xi||`` beyond ``error_bound``
-  while airborne (HOVER, PATH_TRACK).
+  while airborne (HOVER, PATH_TRACK);
+- ``incomplete``: the mission was not flown: the flight lasted past the
+  track start but never tracked the path (it did not take off, or never
+  reached the hover height), or the flight-mode machine timed out on lost
+  position data and hovered or landed early.
+
+(``quadsym.campaign.flights`` adds ``diverged`` for a flight whose position
+stops being finite before it ends: the flight-mode machine refuses it.)
 """
 
 import math
@@ -24,7 +31,7 @@ import numpy as np
 __all__ = ["FAILURE_KINDS", "TILT_MARGIN", "ERROR_BOUND", "classify_flight"]
 
 #: Failure kinds in order of precedence.
-FAILURE_KINDS = ("diverged", "flip", "ground_strike", "tilt", "fly_away")
+FAILURE_KINDS = ("diverged", "flip", "ground_strike", "tilt", "fly_away", "incomplete")
 #: Default margin over the tilt limit (rad): 5 degrees.
 TILT_MARGIN = math.radians(5.0)
 #: Default fly-away bound on the position error (m).
@@ -40,7 +47,8 @@ def classify_flight(result, tilt_margin=TILT_MARGIN, error_bound=ERROR_BOUND):
     ----------
     result : SimulationResult
         The flight (``quadsym.missions.mission.simulate``); its config's tilt
-        limit is the one compared with.
+        limit is the one compared with, its track window and transitions tell
+        whether the mission was flown.
     tilt_margin : float
         Margin over the tilt limit (rad).
     error_bound : float
@@ -71,4 +79,9 @@ def classify_flight(result, tilt_margin=TILT_MARGIN, error_bound=ERROR_BOUND):
     error = np.linalg.norm(result.reference[:, 0:3] - state[:, 0:3], axis=1)
     if np.any(error[airborne] > error_bound):
         return True, "fly_away"
+    start = result.track_window[0]
+    never_tracked = result.t[-1] >= start + 1.0 and not np.any(mode == "PATH_TRACK")
+    timed_out = any(reason in ("position timeout", "position lost") for *_, reason in result.transitions)
+    if never_tracked or timed_out:
+        return True, "incomplete"
     return False, None

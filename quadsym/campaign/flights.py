@@ -230,7 +230,9 @@ def fly_flight(spec, flight, keep=False):
         The record: ``flight``, the drawn quantities (``quadsym.campaign.uncertainty.draw_flight``;
         ``inertia_*`` as flown), the metrics (:data:`METRICS`), ``landing_x``, ``landing_y`` (m),
         ``landed``, ``failed``, ``failure`` (a kind of ``quadsym.campaign.failures``, or "none")
-        and ``sim_time_s`` (s); with ``keep``, the flight too.
+        and ``sim_time_s`` (s); with ``keep``, the flight too. A flight whose state blows up
+        (the flight-mode machine refuses a position that is not finite) is ``diverged``, its
+        metrics NaN and its flight None.
     """
     from quadsym.missions.mission import simulate
 
@@ -239,9 +241,18 @@ def fly_flight(spec, flight, keep=False):
     drawn = draw_flight(spec.uncertainty, spec.seed, flight)
     kwargs, inertia = flight_plant(spec, drawn)
     drawn.update(inertia_x=inertia[0], inertia_y=inertia[1], inertia_z=inertia[2])
-    with np.errstate(all="ignore"):
-        result = simulate(spec.design, spec.scenario, spec.controller, rate=spec.rate, duration=spec.duration,
-                          mixer=spec.mixer, motor_lag=spec.motor_lag, **kwargs)
+    try:
+        with np.errstate(all="ignore"):
+            result = simulate(spec.design, spec.scenario, spec.controller, rate=spec.rate, duration=spec.duration,
+                              mixer=spec.mixer, motor_lag=spec.motor_lag, **kwargs)
+    except ParameterError as exc:
+        if exc.parameter != "position":  # not the flight-mode machine refusing a position that is not finite
+            raise
+        # the state blew up: the machine refuses the position and the flight ends there
+        nan = math.nan
+        record = {"flight": int(flight), **drawn, **{name: nan for name in METRICS}, "landing_x": nan,
+                  "landing_y": nan, "landed": False, "failed": True, "failure": "diverged", "sim_time_s": nan}
+        return (record, None) if keep else record
     failed, kind = classify_flight(result, spec.tilt_margin, spec.error_bound)
     record = {"flight": int(flight), **drawn, **_metrics(result, spec.scenario), "failed": bool(failed),
               "failure": kind or "none", "sim_time_s": float(result.t[-1])}

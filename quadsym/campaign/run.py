@@ -240,4 +240,5 @@ def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5):
     wall = time.perf_counter() - start
     records.sort(key=lambda r: r["flight"])
     worst = {k: fly_flight(spec, k, keep=True)[1] for k in worst_flights(records, keep_worst)}
+    worst = {k: flight for k, flight in worst.items() if flight is not None}  # a diverged flight has no path
     return CampaignResult(spec, records, summarise(spec, records), worst, wall, workers)

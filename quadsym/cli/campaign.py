@@ -84,7 +84,7 @@ def _replay(args):
     record, result = fly_flight(spec, args.flight, keep=True)
     matches = same_record(record, records[args.flight])
     paths = {}
-    if args.out is not None:
+    if args.out is not None and result is not None:
         from quadsym.outputs.flight_files import write_flight
 
         paths = write_staged(args.out, args.force,
@@ -151,7 +151,7 @@ def _run(args):
 
         paths = write_staged(args.out, args.force, lambda d: write_campaign(result, d))
     s = result.summary
-    sim_seconds = sum(r["sim_time_s"] for r in result.records)
+    sim_seconds = sum(r["sim_time_s"] for r in result.records if r["sim_time_s"] == r["sim_time_s"])  # not NaN
     report = {**s, "wall_time_s": result.wall_time_s, "workers": result.workers,
               "flights_per_s": spec.flights / result.wall_time_s,
               "real_time_factor": sim_seconds / result.wall_time_s, "paths": paths}
