@@ -104,3 +104,12 @@ def test_compiled_loop_is_found_by_key_without_building(tmp_path, monkeypatch):
 def test_wall_time_is_the_flight():
     r = m.simulate(DESIGN, "hover", duration=12.0)
     assert 0 < r.wall_time_s < 5.0
+
+
+@pytest.mark.parametrize("options", [dict(chunk=0.05), dict(rate=50.0), dict(rate=250.0, chunk=0.2)],
+                         ids=["chunk-0.05", "rate-50", "rate-250-chunk-0.2"])
+def test_lookahead_with_other_chunks_and_rates(options):
+    ahead = m.simulate(DESIGN, "waypoints", **options)
+    first = m.simulate(DESIGN, "waypoints", lookahead=False, **options)
+    assert np.array_equal(ahead.state, first.state) and np.array_equal(ahead.reference, first.reference)
+    assert ahead.mode == first.mode and ahead.transitions == first.transitions
