@@ -362,3 +362,16 @@ def test_verify_campaign_bad_input_exits_2(args, words, capsys):
     assert _cli("verify", "--no-flights", *args) == 2
     err = capsys.readouterr().err
     assert words in err and len(err.strip().splitlines()) == 1
+
+
+def test_csv_table_without_pyarrow_reads_back_exactly(tmp_path, monkeypatch):
+    import quadsym.campaign.files as files
+
+    spec = CampaignSpec(DESIGN, 3, "hover", seed=9, duration=10.5)
+    result = run_campaign(spec, keep_worst=1)
+    monkeypatch.setattr(files, "table_backend", lambda: "csv")
+    paths = files.write_campaign(result, tmp_path / "c")
+    assert paths["table"].endswith("flights.csv") and not (tmp_path / "c" / "flights.parquet").exists()
+    read_spec, records = files.read_campaign(tmp_path / "c")
+    assert read_spec == spec or read_spec.to_dict() == spec.to_dict()
+    assert _same(records, result.records)  # floats written with repr: bit for bit, NaN included
