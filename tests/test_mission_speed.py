@@ -59,7 +59,8 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("scenario, controller, options", CASES, ids=[f"{c[0]}-{c[1]}-{i}" for i, c in enumerate(CASES)])
+@pytest.mark.parametrize("scenario, controller, options", CASES,
+                         ids=[f"{c[0]}-{c[1]}-{i}" for i, c in enumerate(CASES)])
 def test_lookahead_flies_the_same_numbers(scenario, controller, options):
     t, x, ref, modes, history = _consult_every_chunk(DESIGN, scenario, controller, **dict(options))
     for lookahead in (True, False):

@@ -253,7 +253,8 @@ class _FlightLog:
     """The rows of a flight as it is flown, and the :class:`SimulationResult` they make."""
 
     def __init__(self, x0):
-        self.t, self.x, self.ref, self.cmd, self.mode, self.integrator = [np.zeros(1)], [x0[None, :].copy()], [], [], [], []
+        self.t, self.x = [np.zeros(1)], [x0[None, :].copy()]
+        self.ref, self.cmd, self.mode, self.integrator = [], [], [], []
         self.wall = 0.0
 
     def append(self, mode, times, period, states, commands, references):
