@@ -4,18 +4,24 @@ import ast
 from pathlib import Path
 
 MISSION = Path(__file__).resolve().parents[1] / "quadsym" / "missions" / "mission.py"
-STEPS = ("_set_up", "_belief", "_fsm_tick", "_chunk_setpoints", "_start_integrator", "_fly_chunk", "append", "result")
+STEPS = ("_set_up", "_next_stretch", "_belief", "_fsm_tick", "setpoints", "_start_integrator", "fly", "append",
+         "result")
+
+
+def _function(name):
+    tree = ast.parse(MISSION.read_text())
+    return next(node for node in tree.body if isinstance(node, ast.FunctionDef) and node.name == name)
 
 
 def _simulate():
-    tree = ast.parse(MISSION.read_text())
-    return next(node for node in tree.body if isinstance(node, ast.FunctionDef) and node.name == "simulate")
+    return _function("simulate")
 
 
 def test_simulate_calls_each_named_step():
+    """simulate() and its stretch function call the steps by name."""
     calls = [node.func.attr if isinstance(node.func, ast.Attribute) else node.func.id
-             for node in ast.walk(_simulate()) if isinstance(node, ast.Call)
-             and isinstance(node.func, (ast.Attribute, ast.Name))]
+             for name in ("simulate", "_next_stretch") for node in ast.walk(_function(name))
+             if isinstance(node, ast.Call) and isinstance(node.func, (ast.Attribute, ast.Name))]
     for step in STEPS:
         assert step in calls, f"simulate() does not call {step}"
 

@@ -107,6 +107,10 @@ def _claim(name, value, bound, relation="<="):
     return Claim(name, bool(passed and math.isfinite(value)), float(value), float(bound), relation)
 
 
+#: Success probability a campaign claim certifies, and its confidence.
+CAMPAIGN_TARGET, CAMPAIGN_CONFIDENCE = 0.99, 0.95
+
+
 class _Reported(list):
     """A list of claims that tells ``on_claim`` of each one appended."""
 
@@ -124,7 +128,7 @@ class _Reported(list):
             self.append(claim)
 
 
-def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim=None):
+def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim=None, campaign=0, workers=1):
     """Verify a design.
 
     Parameters
@@ -144,6 +148,13 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim
     on_claim : callable, optional
         Called with each :class:`Claim` as soon as it is decided (``quadsym verify``
         prints them so).
+    campaign : int
+        Also fly this many figure-8 missions under the default uncertainty
+        (``quadsym.campaign``) and claim that the success probability is at
+        least 99 % with 95 % confidence (one-sided Clopper-Pearson bound; it
+        takes 299 flights without a failure to pass). Default 0: no campaign.
+    workers : int
+        Local processes of the campaign.
 
     Returns
     -------
@@ -272,6 +283,8 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim
         details["lyapunov_along_flight"] = {k: v for k, v in flight.items() if not isinstance(v, np.ndarray)}
         details["max_tilt_rad"] = tilts
         figures["flight"] = flight
+    if campaign:
+        claims.append(_campaign_claim(design, rate, campaign, workers, details))
     margins = {
         "attitude_lag_s": lag_margin,
         "min_rate_hz": min_rate,
@@ -280,6 +293,28 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim
         "axes": axis_margins,
     }
     return Certificate(design.name, rate, attitude_lag, list(claims), margins, details, figures, design.inner.describe())
+
+
+def _campaign_claim(design, rate, flights, workers, details):
+    """Fly ``flights`` uncertain figure-8 missions; the claim on their success probability's lower bound."""
+    from numbers import Integral
+
+    from quadsym.campaign.flights import CampaignSpec
+    from quadsym.campaign.run import run_campaign
+    from quadsym.common.errors import ParameterError
+
+    if isinstance(flights, bool) or not isinstance(flights, Integral) or flights < 0:
+        raise ParameterError("campaign", flights, "a number of flights >= 0")
+    result = run_campaign(CampaignSpec(design, int(flights), "figure8", "pid", seed=0, rate=rate), workers=workers,
+                          keep_worst=0)
+    s = result.summary
+    s = {k: s[k] for k in ("flights", "successes", "success_rate", "clopper_pearson", "wilson", "lower_bound",
+                           "failures", "worst")}
+    details["campaign"] = s
+    return _claim(f"{flights} figure-8 flights under the default uncertainty (quadsym.campaign): success probability "
+                  f">= {100 * CAMPAIGN_TARGET:g} % with {100 * CAMPAIGN_CONFIDENCE:g} % confidence "
+                  f"({s['successes']}/{flights} succeeded; one-sided Clopper-Pearson lower bound)",
+                  s["lower_bound"], CAMPAIGN_TARGET, ">=")
 
 
 def _markdown(cert):
@@ -330,6 +365,15 @@ def _markdown(cert):
             f"- Along a simulated figure-8 with the exact law, L_dot > 0 on {100 * f['positive_fraction']:.1f} % of the samples",
             f"  (largest {f['max_L_dot']:.3g}); there the median |F~_d| is {f['force_error_where_positive']:.3g} N, against "
             f"{f['force_error_elsewhere']:.3g} N elsewhere: the increase comes from the inner loop's force error.",
+        ]
+    if "campaign" in cert.details:
+        c = cert.details["campaign"]
+        low, high = c["clopper_pearson"]
+        lines += [
+            f"- Of {c['flights']} figure-8 flights over the default uncertain plant and disturbances, "
+            f"{c['successes']} succeeded",
+            f"  (95 % Clopper-Pearson interval {100 * low:.2f}-{100 * high:.2f} %; failures: "
+            f"{', '.join(f'{k} {v}' for k, v in c['failures'].items()) or 'none'}).",
         ]
     lines += ["", "## Frequency domain: loop margins per axis", "",
               "Each axis' loop broken at the outer law's acceleration command: L(s) = g (D s^2 + P s + I)/s x P(s), "

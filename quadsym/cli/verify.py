@@ -20,6 +20,10 @@ def _arguments(parser):
     parser.add_argument("--out", metavar="DIR", help="write certificate.md, certificate.json and figures here")
     parser.add_argument("--force", action="store_true", help="overwrite an existing certificate")
     parser.add_argument("--no-flights", action="store_true", help="skip the simulated flights (faster)")
+    parser.add_argument("--campaign", type=int, default=0, metavar="N",
+                        help="also claim >= 99 %% success with 95 %% confidence over N uncertain figure-8 flights "
+                             "(299 without a failure pass)")
+    parser.add_argument("--workers", type=int, default=1, metavar="W", help="local processes of --campaign")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -33,6 +37,10 @@ def _run(args):
     if lag != 0 and not design.inner.builtin:
         raise UsageError(f"--attitude-lag must be 0 with a design whose [inner] model is {design.inner.kind!r} "
                          "(put the lag in the design file)")
+    if args.campaign < 0:
+        raise UsageError(f"--campaign must be a number of flights >= 0, got {args.campaign}")
+    if args.workers < 1:
+        raise UsageError(f"--workers must be >= 1, got {args.workers}")
     if args.out is not None:
         from quadsym.verify.certificate import CERTIFICATE_FILES
 
@@ -42,7 +50,8 @@ def _run(args):
     def show(c):  # each claim as soon as it is decided
         print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.value:.4g} ({c.relation} {c.bound:.4g})", flush=True)
 
-    cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights, on_claim=None if args.json else show)
+    cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights, on_claim=None if args.json else show,
+                   campaign=args.campaign, workers=args.workers)
     paths = {}
     if args.out is not None:
         paths = write_staged(args.out, args.force, lambda directory: write_certificate(cert, directory))

@@ -369,15 +369,17 @@ def simulate_inner(design, scenario="figure8", controller="pid", rate=100.0, dur
         position, fresh = base._belief(s, mission.dropped[k])
         base._fsm_tick(mission, t, position, fresh)
         times = t + mission.period * np.arange(min(mission.periods_per_chunk, mission.total - k))
-        refs, motors = base._chunk_setpoints(mission.fsm, times)
+        refs, motors = mission.fsm.setpoints(times)
         if k == 0:
             base._start_integrator(mission, s, refs)
-            log.integrator.append(s[19:22].copy())
+            log.integrator.append(s[None, 19:22].copy())
+        logged, _ = mission.fsm.setpoints(times + mission.period)  # the reference at each state's time
+        mode = mission.fsm.mode.name
         start = time.perf_counter()
         n = len(times)
         states, commands = loop.periods(s, refs, mission.noise[k:k + n], mission.dropped[k:k + n], motors)
         log.wall += time.perf_counter() - start
-        log.append(mission.fsm, times, mission.period, states, commands)
+        log.append(mode, times, mission.period, states, commands, logged)
         s = states[-1].copy()
         k += n
     return log.result(mission)

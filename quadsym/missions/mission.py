@@ -5,8 +5,17 @@ t = 10 s, then hover and land, with the flight-mode machine
 (``quadsym.sim.fsm``) consulted between chunks of 0.1 s. The steps of
 :func:`simulate` are named functions: :func:`_set_up` (options checked,
 disturbances drawn), :func:`_fsm_tick` (the machine's commands and update),
-:func:`_chunk_setpoints`, :func:`_fly_chunk` (the compiled loop, or the
-exported C), :class:`_FlightLog` (logging) and :meth:`_FlightLog.result`.
+:func:`_fly_chunk` (the compiled loop, or the exported C), :func:`_horizon`
+and :func:`_fly_ahead` (the look-ahead), :class:`_FlightLog` (logging) and
+:meth:`_FlightLog.result`.
+
+Look-ahead: between the events the mission knows in advance the machine
+mostly keeps its mode, so the flight is flown ahead in long compiled runs with
+the setpoints of the current mode, and the machine is then consulted at every
+chunk start flown through, on the states flown; the flight is kept up to the
+first consultation that switches modes and flown on from there. Each kept
+period had the inputs it would have had with the machine consulted first, so
+the numbers are the same (``tests/test_mission_speed.py``).
 """
 
 import math
@@ -19,7 +28,7 @@ from quadsym.common.errors import ParameterError
 from quadsym.common.progress import bar
 from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, LoopConfig
 from quadsym.sim.plant import STATE_SIZE, hover_state
-from quadsym.sim.run_loop import initial_loop_state, previous_reference, run_loop
+from quadsym.sim.run_loop import initial_loop_state, prepare_loop, previous_reference, run_loop
 
 __all__ = ["TRACK_START", "SimulationResult", "simulate"]
 
@@ -48,7 +57,9 @@ class SimulationResult:
     config : LoopConfig
         The loop flown.
     wall_time_s : float
-        Time spent simulating (s).
+        Time spent flying (s): the flight-mode machine, the setpoints, the
+        compiled loop and the logging; not the set-up before (options,
+        disturbances, loading or building the compiled loop).
     transitions : list
         The flight-mode machine's history.
     integrator : (n, 3) array
@@ -110,6 +121,7 @@ class _Mission:
     x0: np.ndarray
     c_controller: object = None
     track_started: bool = False
+    loop: object = run_loop
 
 
 def _check_options(noise_std, drop_rate, seed, backend):
@@ -179,6 +191,26 @@ def _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, 
                     c_controller=c_controller)
 
 
+def _place(mission, loop, start):
+    """The campaign's hooks: another loop runner, and a start off the origin (x, y in m, yaw in rad)."""
+    if loop is not None:
+        if not callable(loop) or mission.c_controller is not None:
+            raise ParameterError("loop", loop, "a callable like quadsym.sim.run_loop.run_loop (backend 'python')")
+        mission.loop = loop
+    if start is not None:
+        from quadsym.common.checks import finite
+
+        try:
+            x, y, yaw = (finite("start", v, "m, m, rad") for v in start)
+        except (TypeError, ValueError):
+            raise ParameterError("start", start, "(x, y, yaw) in m, m, rad") from None
+        from quadsym.sim.fsm import Command, FlightModeMachine
+
+        mission.x0[[0, 1, 8]] = x, y, yaw
+        mission.fsm = FlightModeMachine(mission.fsm.config, mission.fsm.trajectory)  # take off from there
+        mission.fsm.command(Command.TAKEOFF, 0.0, mission.x0[0:3])
+
+
 def _belief(s, dropped):
     """What the vehicle believes its position is, and whether the sample is fresh.
 
@@ -202,13 +234,6 @@ def _fsm_tick(mission, t, position, fresh):
     fsm.update(t, position, fresh)
 
 
-def _chunk_setpoints(fsm, times):
-    """References (n, 9) and motor switches (n,) of the machine at ``times``."""
-    setpoints = [fsm.setpoint(tt) for tt in times]
-    motors = np.array([1.0 if sp.motors_on else 0.0 for sp in setpoints])
-    return _reference_rows(setpoints), motors
-
-
 def _start_integrator(mission, s, refs):
     """Start the integrator where the PID equals the backstepping law (``quadsym.laws.pid``)."""
     lam = np.array([ax.lam for ax in mission.cfg.design.axes.values()])
@@ -219,48 +244,49 @@ def _start_integrator(mission, s, refs):
         mission.c_controller.reset(s[:STATE_SIZE], refs[0])
 
 
-def _fly_chunk(mission, log, s, refs, motors, k, compiled):
-    """Fly ``len(refs)`` periods from loop state ``s``: (states, commands); the wall time adds to ``log``."""
+def _fly_chunk(mission, s, refs, motors, k, compiled):
+    """Fly ``len(refs)`` periods from loop state ``s``: (states, commands, wall time in s)."""
     n = len(refs)
     start = time.perf_counter()
     if mission.c_controller is None:
-        states, commands = run_loop(mission.cfg, s, refs, mission.noise[k:k + n], mission.dropped[k:k + n], motors,
+        states, commands = mission.loop(mission.cfg, s, refs, mission.noise[k:k + n], mission.dropped[k:k + n], motors,
                                     compiled, mission.force[k:k + n])
     else:
         plant = mission.c_controller.run(s[:STATE_SIZE], refs, motors)
         states = np.full((n, LOOP_STATE_SIZE), np.nan)
         states[:, :STATE_SIZE] = plant
         commands = np.full((n, COMMAND_SIZE), np.nan)
-    log.wall += time.perf_counter() - start
-    return states, commands
+    return states, commands, time.perf_counter() - start
 
 
 class _FlightLog:
     """The rows of a flight as it is flown, and the :class:`SimulationResult` they make."""
 
     def __init__(self, x0):
-        self.t, self.x, self.ref, self.cmd, self.mode, self.integrator = [0.0], [x0.copy()], [], [], [], []
+        self.t, self.x = [np.zeros(1)], [x0[None, :].copy()]
+        self.ref, self.cmd, self.mode, self.integrator = [], [], [], []
         self.wall = 0.0
 
-    def append(self, fsm, times, period, states, commands):
-        self.t.extend(times + period)
-        self.x.extend(states[:, :STATE_SIZE])
-        self.integrator.extend(states[:, 19:22])
-        # log the reference at the time of the state logged with it (the end of each period)
-        self.ref.extend(_reference_rows([fsm.setpoint(tt + period) for tt in times]))
-        self.cmd.extend(commands)
-        self.mode.extend([fsm.mode.name] * len(times))
+    def append(self, mode, times, period, states, commands, references):
+        """Log periods flown in ``mode``; ``references`` are the machine's at the end of each period."""
+        self.t.append(times + period)
+        self.x.append(states[:, :STATE_SIZE])
+        self.integrator.append(states[:, 19:22])
+        self.ref.append(references)
+        self.cmd.append(commands)
+        self.mode.extend([mode] * len(times))
 
     def result(self, mission):
         from quadsym.sim.fsm import FlightModeMachine
 
         first = _reference_rows([FlightModeMachine().setpoint(0.0)])
         first[0, 0:3] = mission.x0[0:3]
-        reference = np.vstack([first, np.asarray(self.ref)])
-        command = np.vstack([np.asarray(self.cmd), np.asarray(self.cmd[-1]).reshape(1, -1)])
+        reference = np.vstack([first, *self.ref])
+        commands = np.vstack(self.cmd)
+        command = np.vstack([commands, commands[-1:]])
         from quadsym.sim.failures import detect_failures
 
-        t, state, mode = np.asarray(self.t), np.asarray(self.x), [self.mode[0]] + self.mode
+        t, state, mode = np.concatenate(self.t), np.vstack(self.x), [self.mode[0]] + self.mode
         cfg = mission.cfg
         failures = detect_failures(t, state, reference, mode, cfg.tilt_limit, cfg.plant_vehicle.max_rotor_speed,
                                    mission.period)
@@ -268,14 +294,102 @@ class _FlightLog:
             t=t, state=state, reference=reference, command=command,
             mode=mode, track_window=(mission.track_start, min(mission.end, mission.duration)),
             config=cfg, wall_time_s=self.wall, transitions=list(mission.fsm.history),
-            integrator=np.asarray(self.integrator), failures=failures,
+            integrator=np.vstack(self.integrator), failures=failures,
         )
+
+
+#: Sizes of the compiled runs a look-ahead is flown in (periods): a few libraries, each compiled once.
+_PIECES = (1000, 100, 10)
+
+
+def _horizon(mission, k):
+    """Where a look-ahead from period ``k`` stops: the first chunk start at or after the next event the
+    mission knows in advance (the Track and Safe-land commands, the end of the path), or the end."""
+    from quadsym.sim.fsm import FlightMode
+
+    fsm, period, step = mission.fsm, mission.period, mission.periods_per_chunk
+    events = [mission.land_at]
+    if not mission.track_started:
+        events.append(mission.track_start)
+    if fsm.mode is FlightMode.PATH_TRACK and math.isfinite(fsm.trajectory.duration):
+        events.append(fsm.history[-1][0] + fsm.trajectory.duration)
+    end = mission.total
+    if fsm.mode in (FlightMode.TAKEOFF, FlightMode.LAND_SAFE):
+        # these end when the vehicle reaches a height, at a time the mission does not know: look a second
+        # ahead at a time, so that little is flown past the switch and flown again
+        end = min(end, k + step * int(math.ceil(1.0 / (period * step))))
+    for event in events:
+        index = int(math.ceil((event - 1e-9) / period))
+        if index > k:
+            end = min(end, k + step * int(math.ceil((index - k) / step)))
+    return max(end, min(k + step, mission.total))
+
+
+def _prepare(mission, compiled):
+    """Load (or build) now the compiled runs the flight will use, so that its wall time is the flight's."""
+    prepare = prepare_loop if mission.loop is run_loop else getattr(mission.loop, "prepare", None)
+    if prepare is None or mission.c_controller is not None:
+        return
+    step, total = mission.periods_per_chunk, mission.total
+    for size in sorted({p for p in (*_PIECES, step) if p <= total} | ({total % step} - {0})):
+        prepare(mission.cfg, size, compiled)
+
+
+def _fly_ahead(mission, s, refs, motors, k, compiled):
+    """Fly ``len(refs)`` periods in pieces of :data:`_PIECES` (and what is left): (states, commands, wall)."""
+    n, done, parts, wall = len(refs), 0, [], 0.0
+    while done < n:
+        size = next((p for p in _PIECES if p <= n - done), n - done)
+        states, commands, spent = _fly_chunk(mission, s, refs[done:done + size], motors[done:done + size], k + done,
+                                             compiled)
+        parts.append((states, commands))
+        wall += spent
+        s = states[-1]
+        done += size
+    return np.vstack([p[0] for p in parts]), np.vstack([p[1] for p in parts]), wall
+
+
+def _next_stretch(mission, log, s, k, ticked, compiled, lookahead):
+    """The mission's next stretch from period ``k``: tick the machine, take its setpoints, fly, log.
+
+    With ``lookahead`` the compiled loop flies ahead to the next known event as if the machine held its
+    mode; the machine is then consulted at every chunk start flown through, and the flight is kept up to
+    the first that switches (the same numbers as ticking it chunk by chunk). Returns the loop state after
+    the stretch, the periods kept, and whether the machine was already ticked at the next start.
+    """
+    fsm, period = mission.fsm, mission.period
+    if not ticked:
+        position, fresh = _belief(s, mission.dropped[k])
+        _fsm_tick(mission, k * period, position, fresh)
+    starts = [k]
+    if lookahead and mission.c_controller is None and fsm.mode.name not in ("IDLE", "LAND_EMERGENCY"):
+        starts = list(range(k, _horizon(mission, k), mission.periods_per_chunk))
+    times = np.concatenate([j * period + period * np.arange(min(mission.periods_per_chunk, mission.total - j))
+                            for j in starts])
+    refs, motors = fsm.setpoints(times)
+    if k == 0:
+        _start_integrator(mission, s, refs)
+        log.integrator.append(s[None, 19:22].copy())
+    logged, _ = fsm.setpoints(times + period)  # the reference at the time of each state logged
+    mode = fsm.mode.name
+    fly = _fly_chunk if len(starts) == 1 else _fly_ahead
+    states, commands, _ = fly(mission, s, refs, motors, k, compiled)
+    kept, ticked = len(times), False
+    for j in starts[1:]:
+        position, fresh = _belief(states[j - k - 1], mission.dropped[j])
+        switches = len(fsm.history)
+        _fsm_tick(mission, j * period, position, fresh)
+        if len(fsm.history) != switches:
+            kept, ticked = j - k, True
+            break
+    log.append(mode, times[:kept], period, states[:kept], commands[:kept], logged[:kept])
+    return states[kept - 1].copy(), kept, ticked
 
 
 def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
              drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, compiled=True,
              chunk=0.1, track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate",
-             backend="python", faults=None):
+             backend="python", faults=None, loop=None, start=None, lookahead=True):
     """Fly a scenario as in the paper, from the ground, driven by the flight-mode machine.
 
     Parameters
@@ -323,6 +437,22 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
         During an outage the flight-mode machine gets no fresh position: it
         hovers where it believes it is after its ``position_timeout``, then
         lands (``quadsym.fsm``). Default none.
+    loop : callable, optional
+        Flies the compiled chunks in place of :func:`quadsym.sim.run_loop.run_loop`,
+        with its signature (``quadsym.campaign.loop.CampaignLoop``: the plant's
+        constants as run-time inputs); its method ``prepare(cfg, periods,
+        compiled)``, if it has one, is called before the flight, as
+        :func:`quadsym.sim.run_loop.prepare_loop` is for ``run_loop``. Default ``run_loop``.
+    start : tuple of 3 float, optional
+        Where the vehicle stands at t = 0: x, y (m) on the ground, and its
+        yaw (rad). Default (0, 0, 0).
+    lookahead : bool
+        Fly ahead in long compiled runs to the next event the mission knows
+        in advance (Track, Safe land, end of the path), as if the flight-mode
+        machine held its mode, then consult it at every chunk start flown
+        through and keep the flight up to the first that switches: the same
+        numbers as consulting it before every chunk (False), several times
+        faster (python backend; the C backend always consults it first).
 
     Returns
     -------
@@ -333,22 +463,16 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
                         reference_jumps=reference_jumps, faults=faults)
     mission = _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, seed, loop_options, chunk,
                       track_start, backend)
+    _place(mission, loop, start)
+    _prepare(mission, compiled)
+    start = time.perf_counter()
     log = _FlightLog(mission.x0)
     s = initial_loop_state(mission.cfg, mission.x0, np.zeros(3))
-    k = 0
+    k, ticked = 0, False
     with bar(round(mission.duration, 2), f"simulating {scenario}", unit="s") as progress:
         while k < mission.total:
-            t = k * mission.period
-            position, fresh = _belief(s, mission.dropped[k])
-            _fsm_tick(mission, t, position, fresh)
-            times = t + mission.period * np.arange(min(mission.periods_per_chunk, mission.total - k))
-            refs, motors = _chunk_setpoints(mission.fsm, times)
-            if k == 0:
-                _start_integrator(mission, s, refs)
-                log.integrator.append(s[19:22].copy())
-            states, commands = _fly_chunk(mission, log, s, refs, motors, k, compiled)
-            log.append(mission.fsm, times, mission.period, states, commands)
-            s = states[-1].copy()
-            k += len(times)
-            progress.update(round(len(times) * mission.period, 2))
+            s, kept, ticked = _next_stretch(mission, log, s, k, ticked, compiled, lookahead)
+            k += kept
+            progress.update(round(kept * mission.period, 2))
+    log.wall = time.perf_counter() - start
     return log.result(mission)
