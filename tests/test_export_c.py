@@ -17,7 +17,7 @@ from quadsym.sim.plant import hover_state
 from quadsym.sim.run_loop import initial_loop_state, run_loop
 
 SAFETY_TEST = Path(__file__).resolve().parent / "c" / "test_safety.c"
-SOURCES = ("quadsym_generated.c", "quadsym_controller.c", "quadsym_sil.c")
+SOURCES = ("quadsym_generated.c", "quadsym_controller.c", "quadsym_plant.c", "quadsym_sil.c")
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +73,7 @@ def test_float_build_uses_single_precision_math(exports):
                      if line.strip() and not line.endswith(":")}
         libm = {n for n in undefined if not n.startswith("quadsym_")}
         assert libm and all(n.endswith("f") for n in libm), libm  # sinf, atan2f, sqrtf, fmaxf ... never sin
-        text = (directory / "quadsym_generated.c").read_text()
+        text = (directory / "quadsym_generated.c").read_text() + (directory / "quadsym_plant.c").read_text()
         assert "typedef float quadsym_real;" in (directory / "quadsym_config.h").read_text()
         assert "e-01F" in text or "e+00F" in text  # float literals
 
@@ -118,7 +118,8 @@ def test_compiled_functions_match_symbolic(exports, tmp_path, law):
     """The generated C, compiled and loaded back with casadi.external, equals the SX Functions to 1e-12."""
     directory = exports[(law, "double")]
     lib = tmp_path / "gen.so"
-    _run(["cc", "-O2", "-fPIC", "-shared", *STRICT_FLAGS, "quadsym_generated.c", "-o", str(lib), "-lm"], directory)
+    _run(["cc", "-O2", "-fPIC", "-shared", *STRICT_FLAGS, "quadsym_generated.c", "quadsym_plant.c", "-o", str(lib),
+          "-lm"], directory)
     functions = export_functions(LoopConfig(preset("ardrone2"), law))
     cfg = LoopConfig(preset("ardrone2"), law)
     rng = np.random.default_rng(5)
@@ -129,8 +130,8 @@ def test_compiled_functions_match_symbolic(exports, tmp_path, law):
             args = []
             for k in range(fn.n_in()):
                 size = fn.nnz_in(k)
-                if fn.name_in(k) == "prm":
-                    base = np.array(outer_vector(cfg) if name == "outer" else inner_vector(cfg))
+                if fn.name_in(k) in ("prm", "prm_new"):
+                    base = np.array(outer_vector(cfg) if name in ("outer", "bumpless") else inner_vector(cfg))
                     args.append(base * rng.uniform(0.5, 1.5, size))
                 elif fn.name_in(k) == "armed":
                     args.append(float(rng.integers(0, 2)))

@@ -66,7 +66,21 @@ def _index_macros():
             f"-DFUZZ_I_THRUST_MIN={_offset(OUTER_LAYOUT, 'thrust_min')}",
             f"-DFUZZ_I_THRUST_MAX={_offset(OUTER_LAYOUT, 'thrust_max')}",
             f"-DFUZZ_I_OMEGA_MAX={_offset(INNER_LAYOUT, 'omega_max')}",
-            f"-DFUZZ_I_ATT_LIMIT={_offset(INNER_LAYOUT, 'att_limit')}"]
+            f"-DFUZZ_I_ATT_LIMIT={_offset(INNER_LAYOUT, 'att_limit')}",
+            f"-DFUZZ_ZERO_OK={{{','.join(str(k) for k in _zero_ok())}}}"]
+
+
+def _zero_ok():
+    """Slots of the joined parameter vector where 0 is valid (the rules of quadsym.export.functions)."""
+    from quadsym.export.functions import INNER_RULES, OUTER_RULES
+
+    slots, base = [], 0
+    for layout, rules in ((OUTER_LAYOUT, OUTER_RULES), (INNER_LAYOUT, INNER_RULES)):
+        for name, size, _ in layout:
+            if rules[name] == "nonnegative":
+                slots.extend(range(base, base + size))
+            base += size
+    return slots
 
 
 def _run(cmd, cwd, check=True):

@@ -20,6 +20,9 @@ def _arguments(parser):
     parser.add_argument("--rate", default="100", metavar="HZ", help="outer controller rate (Hz), a divisor of 500")
     parser.add_argument("--out", metavar="DIR", required=True, help="directory to write (must be empty, or --force)")
     parser.add_argument("--force", action="store_true", help="replace a non-empty DIR")
+    parser.add_argument("--prefix", default="quadsym", metavar="NAME",
+                        help="name of every C symbol, macro and file (NAME_outer_step): exports with different "
+                             "prefixes link into one binary (default quadsym)")
 
 
 def _run(args):
@@ -32,7 +35,8 @@ def _run(args):
         raise ParameterError("--out", args.out, "a directory that does not contain the current directory")
     from quadsym.export.c_export import export_c
 
-    files = export_c(design, args.out, law=args.law, precision=args.precision, force=args.force, rate=rate)
+    files = export_c(design, args.out, law=args.law, precision=args.precision, force=args.force, rate=rate,
+                     prefix=args.prefix)
     for path in files:
         print(path)
     return 0

@@ -17,7 +17,7 @@ import numpy as np
 
 from quadsym.sim.compile import CompileError, cache_directory, compiler_available
 
-__all__ = ["CController"]
+__all__ = ["CController", "flight_library"]
 
 _LIBRARIES = {}
 
@@ -29,7 +29,7 @@ class _State(ctypes.Structure):
 
 class _Setpoint(ctypes.Structure):
     _fields_ = [("position", ctypes.c_double * 3), ("velocity", ctypes.c_double * 3),
-                ("acceleration", ctypes.c_double * 3)]
+                ("acceleration", ctypes.c_double * 3), ("yaw", ctypes.c_double)]
 
 
 def _library(cfg, cc="cc"):
@@ -42,7 +42,7 @@ def _library(cfg, cc="cc"):
         raise CompileError(f"no C compiler {cc!r} on PATH")
     generated, sizes = generate_sources(cfg, "double")
     files = {**generated, **render_sources(cfg, "double", sizes)}
-    sources = ("quadsym_generated.c", "quadsym_controller.c", "quadsym_sil.c")
+    sources = ("quadsym_generated.c", "quadsym_controller.c", "quadsym_plant.c", "quadsym_sil.c")
     digest = hashlib.sha256("".join(files[k] for k in sorted(files) if k.endswith((".c", ".h"))).encode())
     lib = cache_directory() / f"quadsym_export_{digest.hexdigest()[:16]}.so"
     if not lib.exists():
@@ -147,3 +147,58 @@ class CController:
         self.status |= int(self.lib.quadsym_sil_run(ctypes.cast(self.memory, ctypes.c_void_p), _pointer(x),
                                                     _pointer(refs), _pointer(on), len(refs), _pointer(out)))
         return out
+
+
+# ---- issue #12 (additive): the flight-stack API of the export, one step at a time ----
+
+class _Command(ctypes.Structure):
+    _fields_ = [("roll", ctypes.c_double), ("pitch", ctypes.c_double), ("yaw", ctypes.c_double),
+                ("thrust", ctypes.c_double), ("vertical_accel", ctypes.c_double), ("status", ctypes.c_uint32)]
+
+
+def flight_library(cfg):
+    """The ctypes handle of ``cfg``'s double export with the flight API's signatures declared.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop to export (compiled once, then cached like :class:`CController`'s).
+
+    Returns
+    -------
+    ctypes.CDLL
+        ``quadsym_init``, ``quadsym_set_params``, ``quadsym_check_params``, ``quadsym_reset``,
+        ``quadsym_reset_integrator``, ``quadsym_get_integrator``, ``quadsym_outer_step_dt``,
+        ``quadsym_inner_step``, ``quadsym_initialized`` typed; structs ``State``, ``Setpoint``,
+        ``Command`` as attributes.
+
+    Raises
+    ------
+    CompileError
+        If there is no C compiler or the build fails.
+    """
+    lib = _library(cfg)
+    if getattr(lib, "_flight_api", False):
+        return lib
+    void, dptr = ctypes.c_void_p, ctypes.POINTER(ctypes.c_double)
+    lib.quadsym_check_params.restype = ctypes.c_int
+    lib.quadsym_check_params.argtypes = [dptr]
+    lib.quadsym_set_params.restype = ctypes.c_int
+    lib.quadsym_set_params.argtypes = [void, dptr]
+    lib.quadsym_init.argtypes = [void, dptr]
+    lib.quadsym_initialized.restype = ctypes.c_int
+    lib.quadsym_initialized.argtypes = [void]
+    lib.quadsym_reset_integrator.argtypes = [void, ctypes.c_uint]
+    lib.quadsym_get_integrator.restype = ctypes.c_int
+    lib.quadsym_get_integrator.argtypes = [void, dptr]
+    lib.quadsym_outer_step_dt.restype = ctypes.c_uint32
+    lib.quadsym_outer_step_dt.argtypes = [void, ctypes.POINTER(_State), ctypes.POINTER(_Setpoint), ctypes.c_double,
+                                          ctypes.c_int, ctypes.POINTER(_Command)]
+    lib.quadsym_outer_step.restype = ctypes.c_uint32
+    lib.quadsym_outer_step.argtypes = [void, ctypes.POINTER(_State), ctypes.POINTER(_Setpoint), ctypes.c_int,
+                                       ctypes.POINTER(_Command)]
+    lib.quadsym_inner_step.restype = ctypes.c_uint32
+    lib.quadsym_inner_step.argtypes = [void, ctypes.POINTER(_State), ctypes.POINTER(_Command), ctypes.c_int, dptr]
+    lib.State, lib.Setpoint, lib.Command = _State, _Setpoint, _Command
+    lib._flight_api = True
+    return lib

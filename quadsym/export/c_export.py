@@ -22,7 +22,8 @@ import numpy as np
 
 from quadsym.common.errors import QuadsymError
 
-__all__ = ["ExportError", "STRICT_FLAGS", "generate_sources", "export_c", "build_export", "single_precision"]
+__all__ = ["ExportError", "STRICT_FLAGS", "generate_sources", "export_c", "build_export", "single_precision",
+           "check_prefix", "with_prefix", "measure_footprint"]
 
 #: The flags every export must compile cleanly with.
 STRICT_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
@@ -111,13 +112,25 @@ def single_precision(source):
     return re.sub(literal, r"\1F", source)
 
 
+def _work_macros(name, fn):
+    """Work-array sizes of one generated Function, as C macros (at least 1: C has no empty arrays)."""
+    upper = name.upper()
+    return "".join(f"#define QUADSYM_{upper}_SZ_{what.upper()} {max(1, int(getattr(fn, 'sz_' + what)()))}\n"
+                   for what in ("arg", "res", "iw", "w"))
+
+
+#: The generated translation units: file stem -> the Functions in it. The vehicle model has its own,
+#: so a firmware build links the controller alone.
+GENERATED_UNITS = {"quadsym_generated": ("outer", "inner", "bumpless"), "quadsym_plant": ("plant",)}
+
+
 def generate_sources(cfg, precision="double"):
-    """The generated code: ``{"quadsym_generated.c": text, "quadsym_generated.h": text}`` and the work sizes.
+    """The generated code: ``quadsym_generated.c/.h`` (the laws) and ``quadsym_plant.c/.h`` (SIL), and work sizes.
 
     Parameters
     ----------
     cfg : LoopConfig
-        The loop whose three Functions are generated
+        The loop whose Functions are generated
         (:func:`quadsym.export.functions.export_functions`).
     precision : {"double", "float"}
         "float" rewrites the code with :func:`single_precision`.
@@ -125,10 +138,11 @@ def generate_sources(cfg, precision="double"):
     Returns
     -------
     files : dict
-        File name -> C text of ``quadsym_generated.c`` and ``.h``.
+        File name -> C text of the generated ``.c`` and ``.h`` files; each header is private (it
+        defines ``casadi_real`` and the per-Function work sizes ``QUADSYM_<NAME>_SZ_*``).
     sizes : dict
-        ``sz_arg``, ``sz_res``, ``sz_iw``, ``sz_w``: the largest work sizes
-        of the three Functions.
+        ``sz_arg``, ``sz_res``, ``sz_iw``, ``sz_w``: the largest work sizes of the laws' Functions
+        (not the plant's).
 
     Raises
     ------
@@ -140,27 +154,33 @@ def generate_sources(cfg, precision="double"):
     from quadsym.export.functions import export_functions
 
     functions = export_functions(cfg)
-    with tempfile.TemporaryDirectory() as tmp:
-        gen = ca.CodeGenerator("quadsym_generated.c", {"with_header": True, "prefix": "quadsym_"})
-        for fn in functions.values():
-            if fn.has_free():
-                raise ExportError(f"{fn.name()} has free variables")
-            gen.add(fn)
-        gen.generate(tmp + os.sep)
-        c_text = Path(tmp, "quadsym_generated.c").read_text()
-        h_text = Path(tmp, "quadsym_generated.h").read_text()
-    include = '#include "quadsym_config.h"\n'
-    c_text = include + _inline_min_max(_mark_unused_parameters(c_text))
-    h_text = include + h_text
-    if precision == "float":
-        c_text = single_precision(c_text)
-    sizes = {
-        "sz_arg": max(int(f.sz_arg()) for f in functions.values()),
-        "sz_res": max(int(f.sz_res()) for f in functions.values()),
-        "sz_iw": max(int(f.sz_iw()) for f in functions.values()),
-        "sz_w": max(int(f.sz_w()) for f in functions.values()),
-    }
-    return {"quadsym_generated.c": c_text, "quadsym_generated.h": h_text}, sizes
+    files = {}
+    for stem, names in GENERATED_UNITS.items():
+        with tempfile.TemporaryDirectory() as tmp:
+            prefix = "quadsym_" if stem == "quadsym_generated" else "quadsym_sil_"  # helpers: one copy per unit
+            gen = ca.CodeGenerator(f"{stem}.c", {"with_header": True, "prefix": prefix})
+            for name in names:
+                fn = functions[name]
+                if fn.has_free():
+                    raise ExportError(f"{fn.name()} has free variables")
+                gen.add(fn)
+            gen.generate(tmp + os.sep)
+            c_text = Path(tmp, f"{stem}.c").read_text()
+            h_text = Path(tmp, f"{stem}.h").read_text()
+        include = ('#include "quadsym_config.h"\n#define casadi_real quadsym_real\n'
+                   '#define casadi_int long long int\n')
+        c_text = include + _inline_min_max(_mark_unused_parameters(c_text))
+        h_text = (include + "".join(_work_macros(name, functions[name]) for name in names) + h_text)
+        if stem == "quadsym_generated":  # the largest sizes, for code that calls the laws directly
+            h_text += "".join(f"#define QUADSYM_SZ_{what.upper()} "
+                              f"{max(int(getattr(functions[n], 'sz_' + what)()) for n in names)}\n"
+                              for what in ("arg", "res", "iw", "w"))
+        if precision == "float":
+            c_text = single_precision(c_text)
+        files[f"{stem}.c"], files[f"{stem}.h"] = c_text, h_text
+    laws = [functions[n] for n in GENERATED_UNITS["quadsym_generated"]]
+    sizes = {f"sz_{what}": max(int(getattr(f, "sz_" + what)()) for f in laws) for what in ("arg", "res", "iw", "w")}
+    return files, sizes
 
 
 def _c_number(value, precision):
@@ -178,12 +198,14 @@ def _layout_doc(layout):
     return ", ".join(out)
 
 
-def render_sources(cfg, precision, sizes):
-    """The hand-written files, filled in for ``cfg``."""
+def render_sources(cfg, precision, sizes, footprint="Not measured (the export was written without its build check)."):
+    """The hand-written files, filled in for ``cfg`` (``footprint``: the README's code-size section)."""
     from quadsym.common.version import __version__
     from quadsym.export import c_templates as t
     from quadsym.export.functions import INNER_LAYOUT, OUTER_LAYOUT, inner_vector, outer_vector
     from quadsym.sim.trajectories import FigureEight
+
+    from quadsym.export.functions import outer_index as _outer_at, rules_c, rules_text
 
     outer, inner = outer_vector(cfg), inner_vector(cfg)
     n = lambda v: _c_number(v, precision)  # noqa: E731
@@ -199,6 +221,11 @@ def render_sources(cfg, precision, sizes):
         "integ_doc": "rho = int r dt (m s)" if cfg.controller == "backstepping" else "sigma = int e dt (m s)",
         "outer_values": ", ".join(n(v) for v in outer), "inner_values": ", ".join(n(v) for v in inner),
         "omega_h_index": index["omega_h"], "omega_h": n(cfg.design.vehicle.hover_rotor_speed),
+        "tilt_index": _outer_at("tilt"), "thrust_min_index": _outer_at("thrust_min"),
+        "thrust_max_index": _outer_at("thrust_max"), "period_index": _outer_at("period"),
+        "att_i_index": index["att_i"], "att_limit_index": index["att_limit"],
+        "rules_c": rules_c().replace("1.5707963267948966", "1.5707963267948966" + ("F" if precision == "float" else "")),
+        "rules_doc": rules_text(), "footprint": footprint,
         "period": n(1.0 / cfg.rate), "version": __version__,
         "tilt": f"{outer[outer_index['tilt']]:.4g}", "thrust_min": f"{outer[outer_index['thrust_min']]:.4g}",
         "thrust_max": f"{outer[outer_index['thrust_max']]:.4g}", "att_limit": f"{inner[index['att_limit']]:g}",
@@ -213,6 +240,7 @@ def render_sources(cfg, precision, sizes):
         "quadsym_controller.h": t.CONTROLLER_H.substitute(common),
         "quadsym_controller.c": t.CONTROLLER_C.substitute(common),
         "quadsym_sil.c": t.SIL_C.substitute(common),
+        "quadsym_sil.h": t.SIL_H.substitute(common),
         "sil_main.c": t.SIL_MAIN_C.substitute(common),
         "Makefile": t.MAKEFILE.substitute(common),
         "CMakeLists.txt": t.CMAKELISTS.substitute(common),
@@ -260,7 +288,7 @@ def build_export(directory, cc="cc", extra_flags=(), target="all"):
     return proc
 
 
-def export_c(design, out, law="pid", precision="double", force=False, rate=100.0, check=True):
+def export_c(design, out, law="pid", precision="double", force=False, rate=100.0, check=True, prefix="quadsym"):
     """Export the C controller of ``design`` into directory ``out``.
 
     Parameters
@@ -278,7 +306,12 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
     rate : float
         Outer controller rate (Hz), a divisor of the 500 Hz inner rate.
     check : bool
-        Compile the export with the strict flags before writing it (recommended).
+        Compile the export with the strict flags before writing it (recommended); the build also
+        measures the outer path's code size and stack use for the README.
+    prefix : str, optional
+        Name of every symbol, macro and file (``NAME_outer_step``, ``NAME_controller.h``, ...), so that
+        several exports link into one binary: a C identifier of lower-case letters, digits and ``_``.
+        Default ``"quadsym"``.
 
     Returns
     -------
@@ -300,6 +333,7 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         raise ParameterError("--law", law, "'pid' or 'backstepping'")
     if precision not in ("double", "float"):
         raise ParameterError("--precision", precision, "'double' or 'float'")
+    prefix = check_prefix(prefix)
     if not str(out):
         raise ExportError("--out: '' is not a directory name")
     out = Path(out)
@@ -314,6 +348,9 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
     cfg = LoopConfig(design, law, rate=rate)
     generated, sizes = generate_sources(cfg, precision)
     files = {**generated, **render_sources(cfg, precision, sizes)}
+    if check:  # issue #12: the README states the size and stack the build measures
+        files = {**generated, **render_sources(cfg, precision, sizes, footprint=measure_footprint(files))}
+    files = with_prefix(files, prefix)
     parent = out.resolve().parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
@@ -333,3 +370,129 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return sorted(out / name for name in files)
+
+
+# ---- issue #12 (additive): prefixed exports, measured footprint ----
+
+def check_prefix(prefix):
+    """The export prefix, checked: a lower-case C identifier of at most 24 characters.
+
+    Parameters
+    ----------
+    prefix : str
+        The name to put in front of every symbol (``NAME_outer_step``).
+
+    Returns
+    -------
+    str
+        ``prefix`` unchanged.
+
+    Raises
+    ------
+    ParameterError
+        If it is not such an identifier (the message names ``--prefix``).
+    """
+    from quadsym.common.errors import ParameterError
+
+    if not isinstance(prefix, str) or not re.fullmatch(r"[a-z][a-z0-9_]{0,23}", prefix) or prefix.endswith("_"):
+        raise ParameterError("--prefix", prefix, "a C identifier: a lower-case letter, then letters, digits or _ "
+                                                 "(at most 24, not ending in _)")
+    return prefix
+
+
+def with_prefix(files, prefix):
+    """The export's files with ``quadsym`` replaced by ``prefix`` in every symbol, macro and file name.
+
+    Parameters
+    ----------
+    files : dict
+        File name -> text, as rendered.
+    prefix : str
+        The new name (:func:`check_prefix`); ``"quadsym"`` returns ``files`` unchanged.
+
+    Returns
+    -------
+    dict
+        File name -> text, renamed.
+    """
+    if prefix == "quadsym":
+        return dict(files)
+    upper = prefix.upper()
+    out = {}
+    for name, text in files.items():
+        if name.endswith((".c", ".h", ".md")):
+            text = re.sub(r"\bquadsym_", prefix + "_", text)
+            text = re.sub(r"\bQUADSYM_", upper + "_", text)
+        if name in ("Makefile", "CMakeLists.txt"):
+            text = re.sub(r"\bquadsym(?=[_.\s)]|$)", prefix, text)
+            text = text.replace("libquadsym", "lib" + prefix)
+        out[re.sub(r"^quadsym_", prefix + "_", name)] = text
+    return out
+
+
+def measure_footprint(files, cc="cc"):
+    """Code size and stack use of the firmware objects, measured by compiling them (Markdown).
+
+    ``size`` on each object (text, data, bss bytes) and ``-fstack-usage`` for the frames of the outer
+    path (``quadsym_outer_step_dt`` and the generated ``quadsym_outer`` it calls, with the helpers they
+    call; the sum is an upper bound of its stack).
+
+    Parameters
+    ----------
+    files : dict
+        File name -> text of an export (as rendered, unprefixed).
+    cc : str, optional
+        The C compiler (GCC or Clang; ``-fstack-usage`` is needed for the stack figures).
+
+    Returns
+    -------
+    str
+        A Markdown paragraph and table; says so when a tool is missing.
+    """
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, text in files.items():
+            Path(tmp, name).write_text(text)
+        objects = ("quadsym_generated", "quadsym_controller")
+        for stem in objects:
+            proc = subprocess.run([cc, "-O2", *STRICT_FLAGS, "-fstack-usage", "-c", f"{stem}.c", "-o", f"{stem}.o"],
+                                  cwd=tmp, capture_output=True, text=True)
+            if proc.returncode != 0:
+                return "Not measured: the objects did not compile here."
+        if shutil.which("size") is None:
+            return "Not measured: no `size` tool."
+        sized = subprocess.run(["size", *(f"{s}.o" for s in objects)], cwd=tmp, capture_output=True, text=True)
+        rows = []
+        for line in sized.stdout.splitlines()[1:]:
+            text, data, bss, *_ , obj = line.split()
+            rows.append(f"| `{obj.replace('.o', '.c')}` | {text} | {data} | {bss} |")
+        symbols = {}
+        if shutil.which("nm"):
+            listed = subprocess.run(["nm", "-S", *(f"{s}.o" for s in objects)], cwd=tmp, capture_output=True, text=True)
+            for line in listed.stdout.splitlines():
+                parts = line.split()
+                if len(parts) == 4 and parts[2] in "tT":
+                    symbols[parts[3]] = int(parts[1], 16)
+        frames = {}
+        for stem in objects:
+            su = Path(tmp, f"{stem}.su")
+            if su.exists():
+                for line in su.read_text().splitlines():
+                    where, nbytes, _kind = line.rsplit("\t", 2) if "\t" in line else (line, "0", "")
+                    frames[where.rsplit(":", 1)[-1]] = int(nbytes)
+    if not frames:
+        return "\n".join(["| object | text (bytes) | data | bss |", "|---|---:|---:|---:|", *rows])
+    path = [name for name in frames if name in ("quadsym_outer_step_dt", "quadsym_outer", "all_finite", "safe_command",
+                                                 "quadsym_initialized", "params_checksum")
+            or name.startswith("quadsym_f") or name.startswith("casadi_f")]
+    stack = sum(frames[name] for name in path)
+    lines = [f"Compiled with `{cc} -O2 {' '.join(STRICT_FLAGS)}` when this export was written (the "
+             "vehicle model is not in these objects):", "",
+             "| object | text (bytes) | data | bss |", "|---|---:|---:|---:|", *rows, "",
+             "Code of the outer path (`nm -S`): " + ", ".join(
+                 f"`{name}` {symbols[name]} bytes" for name in sorted(symbols)
+                 if name in ("quadsym_outer", "quadsym_outer_step_dt", "quadsym_check_params", "params_checksum",
+                             "quadsym_initialized") or name.startswith(("casadi_f", "quadsym_f"))) + ".", "",
+             f"Stack of the outer path: at most {stack} bytes, the sum of the frames (`-fstack-usage`) of "
+             + ", ".join(f"`{name}` ({frames[name]})" for name in sorted(path)) + ". The controller memory "
+             "(`quadsym_controller_t`) is the caller's: `quadsym_controller_size()` bytes, no work arrays."]
+    return "\n".join(lines)

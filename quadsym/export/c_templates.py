@@ -5,7 +5,7 @@
 
 from string import Template
 
-__all__ = ["CONFIG_H", "CONTROLLER_H", "CONTROLLER_C", "SIL_C", "SIL_MAIN_C", "MAKEFILE", "CMAKELISTS", "README"]
+__all__ = ["CONFIG_H", "CONTROLLER_H", "CONTROLLER_C", "SIL_C", "SIL_H", "SIL_MAIN_C", "MAKEFILE", "CMAKELISTS", "README"]
 
 CONFIG_H = Template("""\
 /* quadsym export configuration (generated; do not edit). Design: $design, law: $law, precision: $precision. */
@@ -13,20 +13,13 @@ CONFIG_H = Template("""\
 #define QUADSYM_CONFIG_H
 
 typedef $real quadsym_real;
-#define casadi_real quadsym_real
-#define casadi_int long long int
 #define QUADSYM_LAW_$LAW 1
 #define QUADSYM_PRECISION_$PRECISION 1
 
-/* work memory of the generated functions (largest over them) */
-#define QUADSYM_SZ_ARG $sz_arg
-#define QUADSYM_SZ_RES $sz_res
-#define QUADSYM_SZ_IW $sz_iw
-#define QUADSYM_SZ_W $sz_w
-
 #define QUADSYM_N_OUTER_PARAMS $n_outer
 #define QUADSYM_N_INNER_PARAMS $n_inner
-#define QUADSYM_INNER_STEPS $inner_steps   /* inner steps per outer step */
+#define QUADSYM_INNER_STEPS $inner_steps   /* inner steps per outer step (SIL; the API takes dt per step) */
+#define QUADSYM_DT_MAX ((quadsym_real)1)  /* s: the largest dt quadsym_outer_step_dt accepts */
 #define QUADSYM_STATE_SIZE 16
 
 #endif
@@ -38,11 +31,13 @@ CONTROLLER_H = Template("""\
  * exported by quadsym for design "$design" (law: $law, precision: $precision).
  *
  * Two loops, as in a flight stack:
- *   quadsym_outer_step() at $rate Hz: position/velocity -> attitude and thrust setpoint (held between calls)
+ *   quadsym_outer_step_dt() at any rate (nominally $rate Hz), dt given per call: position/velocity ->
+ *     attitude and thrust setpoint (held between calls)
  *   quadsym_inner_step() at $inner_rate Hz: attitude -> four rotor speeds
  * Static memory only (no malloc), re-entrant: every quadsym_controller_t owns all its memory,
  * so several controllers can run in parallel threads. Frames: Earth z up; body z along the thrust;
- * Euler angles roll-pitch-yaw (3-2-1). Units in every field's comment.
+ * Euler angles roll-pitch-yaw (3-2-1). Units in every field's comment. Conventions (PX4, Crazyflie,
+ * RotorPy): docs/conventions.md of quadsym.
  */
 #ifndef QUADSYM_CONTROLLER_H
 #define QUADSYM_CONTROLLER_H
@@ -56,15 +51,17 @@ extern "C" {
 
 /* status bits (an OR of them is returned by the step functions) */
 #define QUADSYM_STATUS_OK              0x000u
-#define QUADSYM_STATUS_TILT_X_LIMITED  0x001u /* pitch command clipped to the tilt limit; x integrator held */
-#define QUADSYM_STATUS_TILT_Y_LIMITED  0x002u /* roll command clipped; y integrator held */
+#define QUADSYM_STATUS_TILT_X_LIMITED  0x001u /* a tilt command clipped; the x integrator held */
+#define QUADSYM_STATUS_TILT_Y_LIMITED  0x002u /* a tilt command clipped; the y integrator held */
 #define QUADSYM_STATUS_THRUST_LIMITED  0x004u /* thrust clipped to [thrust_min, thrust_max]; z integrator held */
 #define QUADSYM_STATUS_FZ_FLOOR        0x008u /* backstepping: f_z below its floor, raised (never NaN) */
 #define QUADSYM_STATUS_BAD_STATE       0x100u /* NaN/Inf in the state: safe output, memory unchanged */
 #define QUADSYM_STATUS_BAD_SETPOINT    0x200u /* NaN/Inf in the setpoint: the last valid position is held */
-#define QUADSYM_STATUS_BAD_COMMAND     0x400u /* NaN/Inf attitude command given to the inner loop */
-#define QUADSYM_STATUS_NOT_INITIALIZED 0x800u /* quadsym_init() not called or failed */
+#define QUADSYM_STATUS_BAD_COMMAND     0x400u /* NaN/Inf or NULL attitude command given to the inner loop */
+#define QUADSYM_STATUS_NOT_INITIALIZED 0x800u /* quadsym_init() not called or failed, or params written directly */
 #define QUADSYM_STATUS_BAD_OUTPUT      0x1000u /* the law produced a non-finite value: safe output */
+#define QUADSYM_STATUS_BAD_DT          0x2000u /* dt not in (0, QUADSYM_DT_MAX]: safe output, memory unchanged */
+#define QUADSYM_STATUS_COMMAND_LIMITED 0x4000u /* the inner step clipped a command to the outer limits */
 
 typedef struct {
     quadsym_real position[3];   /* m, Earth frame */
@@ -77,13 +74,14 @@ typedef struct {
     quadsym_real position[3];     /* m */
     quadsym_real velocity[3];     /* m/s */
     quadsym_real acceleration[3]; /* m/s^2, feed-forward */
+    quadsym_real yaw;             /* rad, psi_d: the tilt is rotated by it, (17)-(18), (22)-(23) */
 } quadsym_setpoint_t;
 
 typedef struct {
     quadsym_real roll;           /* rad, phi_d */
     quadsym_real pitch;          /* rad, theta_d */
-    quadsym_real yaw;            /* rad, psi_d (0: the paper's choice) */
-    quadsym_real thrust;         /* N, mu_d */
+    quadsym_real yaw;            /* rad, psi_d (the setpoint's) */
+    quadsym_real thrust;         /* N, mu_d (a magnitude, along body z) */
     quadsym_real vertical_accel; /* m/s^2, w_d_dot of (20)/(25) */
     uint32_t status;             /* QUADSYM_STATUS_* of the outer step that made it */
 } quadsym_attitude_command_t;
@@ -95,44 +93,67 @@ typedef struct {
     quadsym_real inner[QUADSYM_N_INNER_PARAMS]; /* $inner_layout */
 } quadsym_params_t;
 
+/* The controller's memory. Read it freely; write it only through the functions below (a direct
+ * write to params is detected by the checksum and stops the controller: NOT_INITIALIZED). */
 typedef struct {
+    uint32_t magic;           /* QUADSYM_MAGIC once initialised */
+    uint32_t checksum;        /* of magic and params: garbage memory or a stray write never passes */
     quadsym_params_t params;
     quadsym_real integ[3];    /* outer integrator: $integ_doc */
     quadsym_real prev_ref[3]; /* m, last valid reference position (for jump compensation and fallback) */
+    quadsym_real prev_yaw;    /* rad, last valid yaw setpoint */
     quadsym_real att_int[3];  /* rad s, attitude integrators */
+    quadsym_real last_meas[6]; /* m, m/s: the last outer step's measurement (bumpless retuning) */
+    quadsym_real last_ref[9];  /* m, m/s, m/s^2: the last outer step's reference */
     quadsym_attitude_command_t held; /* the command held between outer steps */
-    int initialized;
-    /* work memory of the generated code (sizes from the generated *_work functions) */
-    const casadi_real *arg[QUADSYM_SZ_ARG];
-    casadi_real *res[QUADSYM_SZ_RES];
-    casadi_int iw[QUADSYM_SZ_IW > 0 ? QUADSYM_SZ_IW : 1];
-    casadi_real w[QUADSYM_SZ_W > 0 ? QUADSYM_SZ_W : 1];
 } quadsym_controller_t;
 
 /* The exported design's gains and limits. */
 void quadsym_params_default(quadsym_params_t *params);
 
-/* Initialise with params (NULL: the defaults). Returns 0, or -1 if a parameter is not finite or a
- * gain/limit is not positive (the controller is then unusable and its steps report NOT_INITIALIZED). */
+/* 0 if every parameter is valid, else 1 + the index of the first invalid one (outer[k]: 1 + k,
+ * inner[k]: 1 + QUADSYM_N_OUTER_PARAMS + k); -1 for NULL. Valid: finite; $rules_doc */
+int quadsym_check_params(const quadsym_params_t *params);
+
+/* Initialise with params (NULL: the defaults). Returns 0, or -1 if quadsym_check_params rejects them
+ * (the controller is then unusable and its steps report NOT_INITIALIZED). */
 int quadsym_init(quadsym_controller_t *ctrl, const quadsym_params_t *params);
+
+/* 1 if ctrl is initialised and its parameters are intact (magic and checksum), else 0. */
+int quadsym_initialized(const quadsym_controller_t *ctrl);
+
+/* Retune a running controller: 0 on success, bumpless (the outer integrator is set so that the new
+ * gains give the last command at the last inputs; the attitude integrators keep their integral
+ * action); -1 if ctrl is not initialised or quadsym_check_params rejects params: ctrl is untouched. */
+int quadsym_set_params(quadsym_controller_t *ctrl, const quadsym_params_t *params);
 
 /* Start (or restart) from a state and setpoint: integrators set so that the PID equals the
  * backstepping law (sigma = -e(0)/lambda), attitude integrators 0, the held command level at hover. */
 void quadsym_reset(quadsym_controller_t *ctrl, const quadsym_state_t *state, const quadsym_setpoint_t *setpoint);
 
-/* Outer position step, at the controller rate. armed = 0 holds the integrators. */
+/* Reset the outer integrator of some axes (bit 0: x, 1: y, 2: z) to its start value for the last
+ * error (its integral action 0); the other axes are untouched. */
+void quadsym_reset_integrator(quadsym_controller_t *ctrl, unsigned axes);
+
+/* The outer integrator (3) into out; returns 0, or -1 if ctrl is not initialised (out untouched). */
+int quadsym_get_integrator(const quadsym_controller_t *ctrl, quadsym_real out[3]);
+
+/* Outer position step. dt (s) is the time since the previous step (the nominal period at the first
+ * one): the integrator step and the reference-jump detector's interval. armed = 0 holds the
+ * integrators. */
+uint32_t quadsym_outer_step_dt(quadsym_controller_t *ctrl, const quadsym_state_t *state,
+                               const quadsym_setpoint_t *setpoint, quadsym_real dt, int armed,
+                               quadsym_attitude_command_t *command);
+
+/* quadsym_outer_step_dt at the nominal period (params.outer's period, $period s). */
 uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *state,
                             const quadsym_setpoint_t *setpoint, int armed, quadsym_attitude_command_t *command);
 
-/* Inner attitude step and mixer, at the inner rate: rotor speeds in rad/s, within [0, max]. */
+/* Inner attitude step and mixer, at the inner rate: rotor speeds in rad/s, within [0, max]. The
+ * command's tilt and thrust are clipped to the outer limits again (COMMAND_LIMITED); a NULL or
+ * non-finite command is refused (BAD_COMMAND, hover speed). */
 uint32_t quadsym_inner_step(quadsym_controller_t *ctrl, const quadsym_state_t *state,
                             const quadsym_attitude_command_t *command, int armed, quadsym_real rotor_speed[4]);
-
-/* Software in the loop: fly `periods` outer periods of the exported vehicle model from plant state x[16]
- * (position, velocity, euler, body rates, rotor speeds), reading refs[9*k..] (position, velocity,
- * acceleration) and armed[k]; writes the plant state after each period to states[16*k..]. */
-uint32_t quadsym_sil_run(quadsym_controller_t *ctrl, quadsym_real x[QUADSYM_STATE_SIZE], const quadsym_real *refs,
-                         const quadsym_real *armed, int periods, quadsym_real *states);
 
 /* sizeof(quadsym_controller_t), for bindings that allocate it themselves */
 unsigned long quadsym_controller_size(void);
@@ -157,7 +178,14 @@ static const quadsym_real quadsym_default_inner[QUADSYM_N_INNER_PARAMS] = {$inne
 #define P_M 0
 #define P_G 1
 #define P_LAM 2
+#define P_TILT $tilt_index
+#define P_THRUST_MIN $thrust_min_index
+#define P_THRUST_MAX $thrust_max_index
+#define P_PERIOD $period_index
+#define I_ATT_I $att_i_index
 #define I_OMEGA_H $omega_h_index
+#define I_ATT_LIMIT $att_limit_index
+#define QUADSYM_MAGIC 0x51534D31u /* "QSM1" */
 
 void quadsym_params_default(quadsym_params_t *params) {
     if (!params) return;
@@ -175,16 +203,48 @@ static int all_finite(const quadsym_real *v, int n) {
 
 unsigned long quadsym_controller_size(void) { return (unsigned long)sizeof(quadsym_controller_t); }
 
+/* FNV-1a over the magic and the parameters' bytes */
+static uint32_t params_checksum(uint32_t magic, const quadsym_params_t *params) {
+    const unsigned char *b = (const unsigned char *)params;
+    uint32_t h = 2166136261u ^ magic;
+    unsigned long k;
+    for (k = 0; k < sizeof *params; ++k) {
+        h ^= b[k];
+        h *= 16777619u;
+    }
+    return h;
+}
+
+int quadsym_initialized(const quadsym_controller_t *ctrl) {
+    return ctrl && ctrl->magic == QUADSYM_MAGIC && ctrl->checksum == params_checksum(ctrl->magic, &ctrl->params);
+}
+
+int quadsym_check_params(const quadsym_params_t *params) {
+    const quadsym_real *o, *i;
+    int k;
+    if (!params) return -1;
+    o = params->outer;
+    i = params->inner;
+    for (k = 0; k < QUADSYM_N_OUTER_PARAMS; ++k) {
+        if (!isfinite(o[k])) return 1 + k;
+    }
+    for (k = 0; k < QUADSYM_N_INNER_PARAMS; ++k) {
+        if (!isfinite(i[k])) return 1 + QUADSYM_N_OUTER_PARAMS + k;
+    }
+$rules_c
+    (void)i;
+    return 0;
+}
+
 static void safe_command(const quadsym_controller_t *ctrl, quadsym_attitude_command_t *command) {
     command->roll = 0;
     command->pitch = 0;
-    command->yaw = 0;
+    command->yaw = ctrl->prev_yaw;
     command->thrust = ctrl->params.outer[P_M] * ctrl->params.outer[P_G]; /* hover thrust, level */
     command->vertical_accel = 0;
 }
 
 int quadsym_init(quadsym_controller_t *ctrl, const quadsym_params_t *params) {
-    int k;
     if (!ctrl) return -1;
     memset(ctrl, 0, sizeof *ctrl);
     if (params) {
@@ -192,24 +252,61 @@ int quadsym_init(quadsym_controller_t *ctrl, const quadsym_params_t *params) {
     } else {
         quadsym_params_default(&ctrl->params);
     }
-    if (!all_finite(ctrl->params.outer, QUADSYM_N_OUTER_PARAMS) ||
-        !all_finite(ctrl->params.inner, QUADSYM_N_INNER_PARAMS)) {
-        return -1;
-    }
-    for (k = 0; k < QUADSYM_N_OUTER_PARAMS; ++k) {
-        if (!(ctrl->params.outer[k] > 0)) return -1; /* every gain and limit is positive */
-    }
-    for (k = 0; k < QUADSYM_N_INNER_PARAMS; ++k) {
-        if (!(ctrl->params.inner[k] > 0)) return -1;
-    }
-    ctrl->initialized = 1;
+    if (quadsym_check_params(&ctrl->params) != 0) return -1; /* magic 0: not initialised */
+    ctrl->magic = QUADSYM_MAGIC;
+    ctrl->checksum = params_checksum(ctrl->magic, &ctrl->params);
     safe_command(ctrl, &ctrl->held);
     return 0;
 }
 
+int quadsym_set_params(quadsym_controller_t *ctrl, const quadsym_params_t *params) {
+    quadsym_params_t fresh;
+    quadsym_real integ_new[3];
+    const quadsym_real *arg[QUADSYM_BUMPLESS_SZ_ARG];
+    quadsym_real *res[QUADSYM_BUMPLESS_SZ_RES];
+    casadi_int iw[QUADSYM_BUMPLESS_SZ_IW];
+    quadsym_real w[QUADSYM_BUMPLESS_SZ_W];
+    int k;
+    if (!quadsym_initialized(ctrl) || !params) return -1;
+    fresh = *params; /* params may alias ctrl->params */
+    if (quadsym_check_params(&fresh) != 0) return -1;
+    arg[0] = ctrl->last_meas;
+    arg[1] = ctrl->last_ref;
+    arg[2] = ctrl->integ;
+    arg[3] = ctrl->params.outer;
+    arg[4] = fresh.outer;
+    res[0] = integ_new;
+    quadsym_bumpless(arg, res, iw, w, 0);
+    if (all_finite(integ_new, 3)) {
+        for (k = 0; k < 3; ++k) ctrl->integ[k] = integ_new[k];
+    }
+    for (k = 0; k < 3; ++k) { /* the attitude integral action att_i * att_int kept, within the new clamp */
+        const quadsym_real gain = fresh.inner[I_ATT_I + k], limit = fresh.inner[I_ATT_LIMIT];
+        quadsym_real a = gain > 0 ? ctrl->att_int[k] * (ctrl->params.inner[I_ATT_I + k] / gain) : ctrl->att_int[k];
+        if (!isfinite(a)) a = 0;
+        ctrl->att_int[k] = a > limit ? limit : a < -limit ? -limit : a;
+    }
+    ctrl->params = fresh;
+    ctrl->checksum = params_checksum(ctrl->magic, &ctrl->params);
+    return 0;
+}
+
+/* the start value of the outer integrator of axis k for error e (its integral action 0) */
+static quadsym_real integrator_start(const quadsym_controller_t *ctrl, int k, quadsym_real e) {
+#ifdef QUADSYM_LAW_PID
+    quadsym_real v = -e / ctrl->params.outer[P_LAM + k]; /* sigma(0) = -e(0)/lambda */
+    return isfinite(v) ? v : 0;                          /* e finite but huge: overflow */
+#else
+    (void)ctrl;
+    (void)k;
+    (void)e;
+    return 0; /* rho(0) = 0 */
+#endif
+}
+
 void quadsym_reset(quadsym_controller_t *ctrl, const quadsym_state_t *state, const quadsym_setpoint_t *setpoint) {
     int k;
-    if (!ctrl || !ctrl->initialized) return;
+    if (!quadsym_initialized(ctrl)) return;
     for (k = 0; k < 3; ++k) {
         const int setpoint_ok = setpoint && isfinite(setpoint->position[k]);
         const int state_ok = state && isfinite(state->position[k]);
@@ -217,31 +314,57 @@ void quadsym_reset(quadsym_controller_t *ctrl, const quadsym_state_t *state, con
         if (setpoint_ok && state_ok) {
             e0 = setpoint->position[k] - state->position[k];
         }
-#ifdef QUADSYM_LAW_PID
-        ctrl->integ[k] = -e0 / ctrl->params.outer[P_LAM + k]; /* sigma(0) = -e(0)/lambda */
-        if (!isfinite(ctrl->integ[k])) ctrl->integ[k] = 0;    /* e0 finite but huge: overflow */
-#else
-        (void)e0;
-        ctrl->integ[k] = 0; /* rho(0) = 0 */
-#endif
+        ctrl->integ[k] = integrator_start(ctrl, k, e0);
         /* memory must stay finite whatever reset is given: else every later step is a BAD_OUTPUT */
         ctrl->prev_ref[k] = setpoint_ok ? setpoint->position[k] : state_ok ? state->position[k] : 0;
         ctrl->att_int[k] = 0;
+        ctrl->last_meas[k] = state_ok ? state->position[k] : ctrl->prev_ref[k];
+        ctrl->last_meas[3 + k] = state && isfinite(state->velocity[k]) ? state->velocity[k] : 0;
+        ctrl->last_ref[k] = ctrl->prev_ref[k];
+        ctrl->last_ref[3 + k] = 0;
+        ctrl->last_ref[6 + k] = 0;
     }
+    ctrl->prev_yaw = setpoint && isfinite(setpoint->yaw) ? setpoint->yaw
+                     : state && isfinite(state->euler[2]) ? state->euler[2] : 0;
     safe_command(ctrl, &ctrl->held);
 }
 
-uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *state,
-                            const quadsym_setpoint_t *setpoint, int armed, quadsym_attitude_command_t *command) {
-    quadsym_real meas[6], ref[9], cmd[5], integ_next[3], status = 0, armed_r = armed ? 1 : 0;
+void quadsym_reset_integrator(quadsym_controller_t *ctrl, unsigned axes) {
+    int k;
+    if (!quadsym_initialized(ctrl)) return;
+    for (k = 0; k < 3; ++k) {
+        if (axes & (1u << k)) ctrl->integ[k] = integrator_start(ctrl, k, ctrl->last_ref[k] - ctrl->last_meas[k]);
+    }
+}
+
+int quadsym_get_integrator(const quadsym_controller_t *ctrl, quadsym_real out[3]) {
+    if (!quadsym_initialized(ctrl) || !out) return -1;
+    memcpy(out, ctrl->integ, sizeof ctrl->integ);
+    return 0;
+}
+
+uint32_t quadsym_outer_step_dt(quadsym_controller_t *ctrl, const quadsym_state_t *state,
+                               const quadsym_setpoint_t *setpoint, quadsym_real dt, int armed,
+                               quadsym_attitude_command_t *command) {
+    quadsym_real meas[6], ref[9], cmd[5], integ_next[3], status = 0, armed_r = armed ? 1 : 0, psi_d;
+    const quadsym_real *arg[QUADSYM_OUTER_SZ_ARG];
+    quadsym_real *res[QUADSYM_OUTER_SZ_RES];
+    casadi_int iw[QUADSYM_OUTER_SZ_IW];
+    quadsym_real w[QUADSYM_OUTER_SZ_W];
     uint32_t flags = 0;
     int k;
-    if (!ctrl || !ctrl->initialized || !command) {
+    if (!quadsym_initialized(ctrl) || !command) {
         if (command) {
             memset(command, 0, sizeof *command);
             command->status = QUADSYM_STATUS_NOT_INITIALIZED;
         }
         return QUADSYM_STATUS_NOT_INITIALIZED;
+    }
+    if (!(dt > 0 && dt <= QUADSYM_DT_MAX)) {
+        safe_command(ctrl, command);
+        command->status = QUADSYM_STATUS_BAD_DT;
+        ctrl->held = *command;
+        return command->status;
     }
     if (!state || !all_finite(state->position, 3) || !all_finite(state->velocity, 3)) {
         safe_command(ctrl, command);
@@ -254,30 +377,34 @@ uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *s
         meas[3 + k] = state->velocity[k];
     }
     if (!setpoint || !all_finite(setpoint->position, 3) || !all_finite(setpoint->velocity, 3) ||
-        !all_finite(setpoint->acceleration, 3)) {
-        flags |= QUADSYM_STATUS_BAD_SETPOINT; /* hold the last valid position, at rest */
+        !all_finite(setpoint->acceleration, 3) || !isfinite(setpoint->yaw)) {
+        flags |= QUADSYM_STATUS_BAD_SETPOINT; /* hold the last valid position and yaw, at rest */
         for (k = 0; k < 3; ++k) {
             ref[k] = ctrl->prev_ref[k];
             ref[3 + k] = 0;
             ref[6 + k] = 0;
         }
+        psi_d = ctrl->prev_yaw;
     } else {
         for (k = 0; k < 3; ++k) {
             ref[k] = setpoint->position[k];
             ref[3 + k] = setpoint->velocity[k];
             ref[6 + k] = setpoint->acceleration[k];
         }
+        psi_d = setpoint->yaw;
     }
-    ctrl->arg[0] = meas;
-    ctrl->arg[1] = ref;
-    ctrl->arg[2] = ctrl->integ;
-    ctrl->arg[3] = ctrl->prev_ref;
-    ctrl->arg[4] = &armed_r;
-    ctrl->arg[5] = ctrl->params.outer;
-    ctrl->res[0] = cmd;
-    ctrl->res[1] = integ_next;
-    ctrl->res[2] = &status;
-    quadsym_outer(ctrl->arg, ctrl->res, ctrl->iw, ctrl->w, 0);
+    arg[0] = meas;
+    arg[1] = ref;
+    arg[2] = ctrl->integ;
+    arg[3] = ctrl->prev_ref;
+    arg[4] = &armed_r;
+    arg[5] = ctrl->params.outer;
+    arg[6] = &dt;
+    arg[7] = &psi_d;
+    res[0] = cmd;
+    res[1] = integ_next;
+    res[2] = &status;
+    quadsym_outer(arg, res, iw, w, 0);
     if (!all_finite(cmd, 5) || !all_finite(integ_next, 3)) {
         safe_command(ctrl, command);
         command->status = flags | QUADSYM_STATUS_BAD_OUTPUT;
@@ -289,6 +416,9 @@ uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *s
         ctrl->integ[k] = integ_next[k];
         ctrl->prev_ref[k] = ref[k];
     }
+    memcpy(ctrl->last_meas, meas, sizeof meas);
+    memcpy(ctrl->last_ref, ref, sizeof ref);
+    ctrl->prev_yaw = psi_d;
     command->roll = cmd[0];
     command->pitch = cmd[1];
     command->yaw = cmd[2];
@@ -299,59 +429,96 @@ uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *s
     return flags;
 }
 
+uint32_t quadsym_outer_step(quadsym_controller_t *ctrl, const quadsym_state_t *state,
+                            const quadsym_setpoint_t *setpoint, int armed, quadsym_attitude_command_t *command) {
+    const quadsym_real period = quadsym_initialized(ctrl) ? ctrl->params.outer[P_PERIOD] : 0;
+    return quadsym_outer_step_dt(ctrl, state, setpoint, period, armed, command);
+}
+
+static quadsym_real clip(quadsym_real v, quadsym_real lo, quadsym_real hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+static void hover_rotors(const quadsym_controller_t *ctrl, int armed, quadsym_real rotor_speed[4]) {
+    int k;
+    for (k = 0; k < 4; ++k) rotor_speed[k] = armed ? ctrl->params.inner[I_OMEGA_H] : 0; /* hover speed */
+}
+
 uint32_t quadsym_inner_step(quadsym_controller_t *ctrl, const quadsym_state_t *state,
                             const quadsym_attitude_command_t *command, int armed, quadsym_real rotor_speed[4]) {
-    quadsym_real cmd[5], att_next[3], armed_r = armed ? 1 : 0;
+    quadsym_real cmd[5], att_next[3], armed_r = armed ? 1 : 0, tilt, thrust;
+    const quadsym_real *arg[QUADSYM_INNER_SZ_ARG];
+    quadsym_real *res[QUADSYM_INNER_SZ_RES];
+    casadi_int iw[QUADSYM_INNER_SZ_IW];
+    quadsym_real w[QUADSYM_INNER_SZ_W];
+    uint32_t flags = QUADSYM_STATUS_OK;
     int k;
     if (!rotor_speed) return QUADSYM_STATUS_NOT_INITIALIZED;
-    if (!ctrl || !ctrl->initialized) {
+    if (!quadsym_initialized(ctrl)) {
         for (k = 0; k < 4; ++k) rotor_speed[k] = 0;
         return QUADSYM_STATUS_NOT_INITIALIZED;
     }
     if (!state || !all_finite(state->euler, 3) || !all_finite(state->body_rates, 3)) {
-        for (k = 0; k < 4; ++k) rotor_speed[k] = armed ? ctrl->params.inner[I_OMEGA_H] : 0; /* hover speed */
+        hover_rotors(ctrl, armed, rotor_speed);
         return QUADSYM_STATUS_BAD_STATE;
     }
-    if (!command) command = &ctrl->held;
-    cmd[0] = command->roll;
-    cmd[1] = command->pitch;
-    cmd[2] = command->yaw;
-    cmd[3] = command->thrust;
-    cmd[4] = command->vertical_accel;
-    if (!all_finite(cmd, 5)) {
-        for (k = 0; k < 4; ++k) rotor_speed[k] = armed ? ctrl->params.inner[I_OMEGA_H] : 0;
+    if (command) {
+        cmd[0] = command->roll;
+        cmd[1] = command->pitch;
+        cmd[2] = command->yaw;
+        cmd[3] = command->thrust;
+        cmd[4] = command->vertical_accel;
+    }
+    if (!command || !all_finite(cmd, 5)) { /* NULL: refused, never a command taken from memory */
+        hover_rotors(ctrl, armed, rotor_speed);
         return QUADSYM_STATUS_BAD_COMMAND;
     }
-    ctrl->arg[0] = state->euler;
-    ctrl->arg[1] = state->body_rates;
-    ctrl->arg[2] = ctrl->att_int;
-    ctrl->arg[3] = cmd;
-    ctrl->arg[4] = &armed_r;
-    ctrl->arg[5] = ctrl->params.inner;
-    ctrl->res[0] = rotor_speed;
-    ctrl->res[1] = att_next;
-    quadsym_inner(ctrl->arg, ctrl->res, ctrl->iw, ctrl->w, 0);
+    /* the outer limits again, whoever made the command: within them this changes nothing */
+    tilt = ctrl->params.outer[P_TILT];
+    for (k = 0; k < 2; ++k) {
+        const quadsym_real clipped = clip(cmd[k], -tilt, tilt);
+        if (clipped != cmd[k]) flags |= QUADSYM_STATUS_COMMAND_LIMITED;
+        cmd[k] = clipped;
+    }
+    thrust = clip(cmd[3], ctrl->params.outer[P_THRUST_MIN], ctrl->params.outer[P_THRUST_MAX]);
+    if (thrust != cmd[3]) {
+        flags |= QUADSYM_STATUS_COMMAND_LIMITED;
+        cmd[4] += (thrust - cmd[3]) / ctrl->params.outer[P_M];
+        cmd[3] = thrust;
+    }
+    arg[0] = state->euler;
+    arg[1] = state->body_rates;
+    arg[2] = ctrl->att_int;
+    arg[3] = cmd;
+    arg[4] = &armed_r;
+    arg[5] = ctrl->params.inner;
+    res[0] = rotor_speed;
+    res[1] = att_next;
+    quadsym_inner(arg, res, iw, w, 0);
     if (!all_finite(rotor_speed, 4) || !all_finite(att_next, 3)) {
-        for (k = 0; k < 4; ++k) rotor_speed[k] = armed ? ctrl->params.inner[I_OMEGA_H] : 0;
+        hover_rotors(ctrl, armed, rotor_speed);
         return QUADSYM_STATUS_BAD_OUTPUT;
     }
     for (k = 0; k < 3; ++k) ctrl->att_int[k] = att_next[k];
-    return QUADSYM_STATUS_OK;
+    return flags;
 }
 """)
 
 SIL_C = Template("""\
-/* Software in the loop: the exported controller flying the exported vehicle model (quadsym_plant). */
+/* Software in the loop: the exported controller flying the exported vehicle model (quadsym_plant).
+ * Its own translation unit with quadsym_plant.c: a firmware build links neither. */
 #include <string.h>
-#include "quadsym_controller.h"
-#include "quadsym_generated.h"
+#include "quadsym_sil.h"
+#include "quadsym_plant.h"
 
-static void plant_step(quadsym_controller_t *ctrl, quadsym_real x[QUADSYM_STATE_SIZE], const quadsym_real omega[4]) {
+static void plant_step(quadsym_real x[QUADSYM_STATE_SIZE], const quadsym_real omega[4]) {
     quadsym_real next[QUADSYM_STATE_SIZE];
-    ctrl->arg[0] = x;
-    ctrl->arg[1] = omega;
-    ctrl->res[0] = next;
-    quadsym_plant(ctrl->arg, ctrl->res, ctrl->iw, ctrl->w, 0);
+    const quadsym_real *arg[QUADSYM_PLANT_SZ_ARG];
+    quadsym_real *res[QUADSYM_PLANT_SZ_RES];
+    casadi_int iw[QUADSYM_PLANT_SZ_IW];
+    quadsym_real w[QUADSYM_PLANT_SZ_W];
+    arg[0] = x;
+    arg[1] = omega;
+    res[0] = next;
+    quadsym_plant(arg, res, iw, w, 0);
     memcpy(x, next, sizeof next);
 }
 
@@ -369,10 +536,13 @@ uint32_t quadsym_sil_run(quadsym_controller_t *ctrl, quadsym_real x[QUADSYM_STAT
         for (j = 0; j < 3; ++j) {
             state.position[j] = x[j];
             state.velocity[j] = x[3 + j];
+            state.euler[j] = x[6 + j];
+            state.body_rates[j] = x[9 + j];
             setpoint.position[j] = refs[9 * k + j];
             setpoint.velocity[j] = refs[9 * k + 3 + j];
             setpoint.acceleration[j] = refs[9 * k + 6 + j];
         }
+        setpoint.yaw = 0;
         flags |= quadsym_outer_step(ctrl, &state, &setpoint, on, &command);
         for (n = 0; n < QUADSYM_INNER_STEPS; ++n) {
             for (j = 0; j < 3; ++j) {
@@ -380,13 +550,37 @@ uint32_t quadsym_sil_run(quadsym_controller_t *ctrl, quadsym_real x[QUADSYM_STAT
                 state.body_rates[j] = x[9 + j];
             }
             flags |= quadsym_inner_step(ctrl, &state, &command, on, omega);
-            plant_step(ctrl, x, omega);
+            plant_step(x, omega);
         }
         if (states) memcpy(states + QUADSYM_STATE_SIZE * k, x, QUADSYM_STATE_SIZE * sizeof(quadsym_real));
     }
     return flags;
 }
 """)
+
+SIL_H = Template("""\
+/* Software in the loop (quadsym_sil.c, quadsym_plant.c): not part of a firmware build. */
+#ifndef QUADSYM_SIL_H
+#define QUADSYM_SIL_H
+
+#include "quadsym_controller.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Fly `periods` outer periods of the exported vehicle model from plant state x[16]
+ * (position, velocity, euler, body rates, rotor speeds), reading refs[9*k..] (position, velocity,
+ * acceleration; yaw 0) and armed[k]; writes the plant state after each period to states[16*k..]. */
+uint32_t quadsym_sil_run(quadsym_controller_t *ctrl, quadsym_real x[QUADSYM_STATE_SIZE], const quadsym_real *refs,
+                         const quadsym_real *armed, int periods, quadsym_real *states);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
+""")
+
 
 SIL_MAIN_C = Template("""\
 /* quadsym_sil: fly a reference from a CSV file with the exported controller and vehicle model.
@@ -396,7 +590,7 @@ SIL_MAIN_C = Template("""\
  * The vehicle starts hovering at the first reference point. Static buffers: at most QUADSYM_SIL_MAX rows. */
 #include <stdio.h>
 #include <string.h>
-#include "quadsym_controller.h"
+#include "quadsym_sil.h"
 
 #ifndef QUADSYM_SIL_MAX
 #define QUADSYM_SIL_MAX 200000
@@ -468,25 +662,30 @@ int main(int argc, char **argv) {
 """)
 
 MAKEFILE = Template("""\
-# Builds the quadsym controller as a static library and the SIL executable. No dependency but libm.
+# Builds the quadsym controller as a static library (firmware: the controller alone), the SIL
+# library (the vehicle model) and the SIL executable. No dependency but libm.
 CC ?= cc
 CFLAGS ?= -O2 -std=c99 -Wall -Wextra -Wpedantic -Werror
-SOURCES = quadsym_generated.c quadsym_controller.c quadsym_sil.c
+SOURCES = quadsym_generated.c quadsym_controller.c
+SIL_SOURCES = quadsym_plant.c quadsym_sil.c
 
 .PHONY: all clean
-all: libquadsym.a quadsym_sil
+all: libquadsym.a libquadsym_sil.a quadsym_sil
 
 libquadsym.a: $$(SOURCES:.c=.o)
 \t$$(AR) rcs $$@ $$^
 
-%.o: %.c quadsym_config.h quadsym_controller.h quadsym_generated.h
+libquadsym_sil.a: $$(SIL_SOURCES:.c=.o)
+\t$$(AR) rcs $$@ $$^
+
+%.o: %.c quadsym_config.h quadsym_controller.h quadsym_generated.h quadsym_plant.h quadsym_sil.h
 \t$$(CC) $$(CFLAGS) -c $$< -o $$@
 
-quadsym_sil: sil_main.c libquadsym.a
-\t$$(CC) $$(CFLAGS) sil_main.c libquadsym.a -lm -o $$@
+quadsym_sil: sil_main.c libquadsym_sil.a libquadsym.a
+\t$$(CC) $$(CFLAGS) sil_main.c libquadsym_sil.a libquadsym.a -lm -o $$@
 
 clean:
-\trm -f *.o libquadsym.a quadsym_sil
+\trm -f *.o *.su libquadsym.a libquadsym_sil.a quadsym_sil
 """)
 
 CMAKELISTS = Template("""\
@@ -494,13 +693,16 @@ cmake_minimum_required(VERSION 3.10)
 project(quadsym_controller C)
 set(CMAKE_C_STANDARD 99)
 set(CMAKE_C_STANDARD_REQUIRED ON)
-add_library(quadsym STATIC quadsym_generated.c quadsym_controller.c quadsym_sil.c)
+add_library(quadsym STATIC quadsym_generated.c quadsym_controller.c)
 target_include_directories(quadsym PUBLIC $${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(quadsym PRIVATE -Wall -Wextra -Wpedantic -Werror)
 target_link_libraries(quadsym PUBLIC m)
+add_library(quadsym_sil_model STATIC quadsym_plant.c quadsym_sil.c)
+target_compile_options(quadsym_sil_model PRIVATE -Wall -Wextra -Wpedantic -Werror)
+target_link_libraries(quadsym_sil_model PUBLIC quadsym)
 add_executable(quadsym_sil sil_main.c)
 target_compile_options(quadsym_sil PRIVATE -Wall -Wextra -Wpedantic -Werror)
-target_link_libraries(quadsym_sil quadsym)
+target_link_libraries(quadsym_sil quadsym_sil_model)
 """)
 
 README = Template("""\
@@ -514,12 +716,13 @@ of PID controller with guaranteed performance for micro-air UAV", Control Theory
 
 | file | what |
 |---|---|
-| `quadsym_controller.h` | the API: structs (state, setpoint, command, params, controller memory), `init`, `reset`, steps |
+| `quadsym_controller.h` | the API: structs (state, setpoint, command, params, controller memory), `init`, `set_params`, `reset`, steps |
 | `quadsym_controller.c` | the API's implementation: input checks, safe outputs, memory |
-| `quadsym_generated.c/.h` | CasADi-generated laws: `quadsym_outer`, `quadsym_inner`, `quadsym_plant` |
-| `quadsym_config.h` | precision, law, work-memory sizes |
-| `quadsym_sil.c`, `sil_main.c` | software in the loop: the controller flying the vehicle model, CSV in and out |
-| `Makefile`, `CMakeLists.txt` | build `libquadsym.a` and `quadsym_sil` |
+| `quadsym_generated.c/.h` | CasADi-generated laws: `quadsym_outer`, `quadsym_inner`, `quadsym_bumpless` (private header) |
+| `quadsym_config.h` | precision, law, parameter counts |
+| `quadsym_plant.c/.h` | CasADi-generated vehicle model `quadsym_plant` (SIL only) |
+| `quadsym_sil.c/.h`, `sil_main.c` | software in the loop: the controller flying the vehicle model, CSV in and out |
+| `Makefile`, `CMakeLists.txt` | build `libquadsym.a` (firmware: the controller alone), `libquadsym_sil.a` and `quadsym_sil` |
 | `reference_figure8.csv` | the paper's figure-8 (period 4 pi s, 0.75 m), sampled at $rate Hz |
 
 Build: `make` (or `cmake -S . -B build && cmake --build build`). Run the SIL:
@@ -537,9 +740,13 @@ void setup(const quadsym_state_t *s, const quadsym_setpoint_t *sp) {
     quadsym_reset(&ctrl, s, sp);             /* integrators so that the PID equals the backstepping law */
 }
 
-void position_loop_${rate_int}_hz(const quadsym_state_t *s, const quadsym_setpoint_t *sp, quadsym_attitude_command_t *cmd) {
-    uint32_t status = quadsym_outer_step(&ctrl, s, sp, 1, cmd);  /* check status bits */
-    (void)status;
+void position_loop(const quadsym_state_t *s, const quadsym_setpoint_t *sp, quadsym_real dt, quadsym_attitude_command_t *cmd) {
+    uint32_t status = quadsym_outer_step_dt(&ctrl, s, sp, dt, 1, cmd);  /* dt: s since the last call */
+    (void)status;                                                       /* check status bits */
+}
+
+int retune(const quadsym_params_t *p) {
+    return quadsym_set_params(&ctrl, p);     /* validated; -1 leaves ctrl untouched; bumpless */
 }
 
 void attitude_loop_${inner_rate_int}_hz(const quadsym_state_t *s, const quadsym_attitude_command_t *cmd, quadsym_real omega[4]) {
@@ -547,20 +754,34 @@ void attitude_loop_${inner_rate_int}_hz(const quadsym_state_t *s, const quadsym_
 }
 ```
 
-A flight stack with its own attitude controller (Crazyflie, PX4) uses only `quadsym_outer_step` and
-sends roll, pitch, yaw and thrust to its attitude loop, as the paper did with the AR.Drone.
+A flight stack with its own attitude controller (Crazyflie, PX4) uses only `quadsym_outer_step_dt` and
+sends roll, pitch, yaw and thrust to its attitude loop, as the paper did with the AR.Drone. It links
+`libquadsym.a` alone: the vehicle model is in `libquadsym_sil.a`. `quadsym_outer_step` is the same
+step at the nominal period ($period s); at any other rate pass the real dt.
+
+Several exports link into one binary when each has its own prefix (`quadsym export-c --prefix NAME`
+renames every symbol, macro and file from `quadsym_` to `NAME_`).
+
+## Code size and stack (measured by the export's build)
+
+$footprint
 
 ## Conventions and units
 
 Earth frame with z up; body z along the thrust; Euler angles roll phi, pitch theta, yaw psi in the 3-2-1
 sequence; rotors in a + layout: 1 front (+x), 2 right (-y), 3 back (-x), 4 left (+y), 1 and 3 turning
-clockwise seen from above. SI units throughout (m, m/s, rad, rad/s, N). Yaw is commanded to 0.
+clockwise seen from above. SI units throughout (m, m/s, rad, rad/s, N). The yaw of the setpoint is
+commanded as given, and the tilt is rotated by it. Mappings to PX4 (NED/FRD), Crazyflie (degrees,
+PWM) and RotorPy/scipy quaternions: quadsym's [docs/conventions.md](https://github.com/quadsym/quadsym/blob/main/docs/conventions.md).
 
 ## Gains: baked in and at run time
 
 The library carries this design's values (`quadsym_params_default`) and takes a `quadsym_params_t` at
 `quadsym_init`, so a vehicle can be retuned without regenerating code (run `quadsym gains --json` for
-new values). Outer parameter vector: $outer_layout. Inner: $inner_layout.
+new values). A running controller is retuned with `quadsym_set_params`: it checks every value first
+(`quadsym_check_params` names the first bad index; $rules_doc) and leaves the controller untouched
+if one is bad; on success the integrators are set so that the command does not jump. Write
+`ctrl.params` directly and the checksum stops the controller (`NOT_INITIALIZED`). Outer parameter vector: $outer_layout. Inner: $inner_layout.
 
 ## Safety
 

@@ -3,9 +3,15 @@
 Three Functions, built from the same pieces as the simulation
 (``quadsym.sim.closed_loop.outer_update``, ``inner_update``, ``quadsym.sim.plant``):
 
-- ``quadsym_outer``: (meas[6], ref[9], integ[3], prev_ref[3], armed, prm[25]) ->
+- ``quadsym_outer``: (meas[6], ref[9], integ[3], prev_ref[3], armed, prm[25], dt, psi_d) ->
   (cmd[5], integ_next[3], status): the outer law with tilt and thrust
-  limits, conditional integration and reference-jump compensation.
+  limits, conditional integration and reference-jump compensation; ``dt``
+  (s) is the time since the previous step (it replaces ``prm``'s period,
+  which stays the nominal one), ``psi_d`` the desired yaw (rad).
+- ``quadsym_bumpless``: (meas[6], ref[9], integ[3], prm[25], prm_new[25]) ->
+  integ_new[3]: the integrator that makes the new parameters give the same
+  command as the old ones at those inputs (bumpless retuning; the yaw only
+  rotates what is matched).
 - ``quadsym_inner``: (eta[3], w[3], att[3], cmd[5], armed, prm[17]) ->
   (omega_cmd[4], att_next[3]): attitude PID (41)-(42), mixer, rotor limits;
   disarmed, the rotors get 0 and the integrators hold.
@@ -22,7 +28,9 @@ from functools import lru_cache
 from quadsym.sim.closed_loop import inner_parameters, inner_update, outer_parameters, outer_update
 from quadsym.sim.plant import plant_step
 
-__all__ = ["OUTER_LAYOUT", "INNER_LAYOUT", "STATUS_BITS", "outer_vector", "inner_vector", "export_functions"]
+__all__ = ["OUTER_LAYOUT", "INNER_LAYOUT", "STATUS_BITS", "outer_vector", "inner_vector", "export_functions",
+           "bumpless_function", "outer_index", "OUTER_RULES", "INNER_RULES", "parameter_name", "check_parameters",
+           "rules_c", "rules_text"]
 
 #: Layout of the outer parameter vector: (name, size, unit).
 OUTER_LAYOUT = (
@@ -135,20 +143,15 @@ def export_functions(cfg):
     integ, prev_ref = ca.SX.sym("integ", 3), ca.SX.sym("prev_ref", 3)
     prm = ca.SX.sym("prm", n_outer)
     armed = ca.SX.sym("armed")
-    q = _split(ca, prm, OUTER_LAYOUT)
-    cmd, integ_next, hold = outer_update(cfg, meas, ref, integ, prev_ref, q, active=armed)
-    status = (1 - hold[0]) * STATUS_BITS["tilt_x"] + (1 - hold[1]) * STATUS_BITS["tilt_y"] \
-        + (1 - hold[2]) * STATUS_BITS["thrust"]
-    if cfg.controller == "backstepping":
-        from quadsym.laws.backstepping import backstepping_function
-
-        flags = backstepping_function()(xi=meas[0:3], xi_dot=meas[3:6], xi_d=ref[0:3], xi_dot_d=ref[3:6],
-                                        xi_ddot_d=ref[6:9], rho=integ, psi_d=0, m=q["m"], g=q["g"], lam=q["lam"],
-                                        kr=q["kr"], ki=q["ki"], fz_min=q["fz_min"])
-        status = status + flags["fz_limited"] * STATUS_BITS["fz_floor"]
-    outer = ca.Function("quadsym_outer", [meas, ref, integ, prev_ref, armed, prm], [cmd, integ_next, status],
-                        ["meas", "ref", "integ", "prev_ref", "armed", "prm"], ["cmd", "integ_next", "status"],
-                        {"cse": True})
+    # issue #12 (additive): dt per step (replaces the nominal period) and the desired yaw
+    dt, psi_d = ca.SX.sym("dt"), ca.SX.sym("psi_d")
+    q = {**_split(ca, prm, OUTER_LAYOUT), "period": dt}
+    cmd, integ_next, hold = outer_update(cfg, meas, ref, integ, prev_ref, q, active=armed, psi_d=psi_d)
+    status = _status(ca, cfg, hold, meas, ref, integ, q, psi_d)
+    outer = ca.Function("quadsym_outer", [meas, ref, integ, prev_ref, armed, prm, dt, psi_d],
+                        [cmd, integ_next, status],
+                        ["meas", "ref", "integ", "prev_ref", "armed", "prm", "dt", "psi_d"],
+                        ["cmd", "integ_next", "status"], {"cse": True})
 
     eta, w, att, command = ca.SX.sym("eta", 3), ca.SX.sym("w", 3), ca.SX.sym("att", 3), ca.SX.sym("cmd", 5)
     prm_inner = ca.SX.sym("prm", n_inner)
@@ -163,4 +166,226 @@ def export_functions(cfg):
     step = plant_step(cfg.design.vehicle, 1.0 / cfg.inner_rate, cfg.motor_lag)
     xs, om = ca.SX.sym("x", 16), ca.SX.sym("omega_cmd", 4)
     plant = ca.Function("quadsym_plant", [xs, om], [step(xs, om)], ["x", "omega_cmd"], ["x_next"], {"cse": True})
-    return {"outer": outer, "inner": inner, "plant": plant}
+    return {"outer": outer, "inner": inner, "plant": plant, "bumpless": bumpless_function(cfg)}
+
+
+def _status(ca, cfg, hold, meas, ref, integ, q, psi_d):
+    """The outer step's status: the sum of :data:`STATUS_BITS` that apply."""
+    status = (1 - hold[0]) * STATUS_BITS["tilt_x"] + (1 - hold[1]) * STATUS_BITS["tilt_y"] \
+        + (1 - hold[2]) * STATUS_BITS["thrust"]
+    if cfg.controller == "backstepping":
+        from quadsym.laws.backstepping import backstepping_function
+
+        flags = backstepping_function()(xi=meas[0:3], xi_dot=meas[3:6], xi_d=ref[0:3], xi_dot_d=ref[3:6],
+                                        xi_ddot_d=ref[6:9], rho=integ, psi_d=psi_d, m=q["m"], g=q["g"],
+                                        lam=q["lam"], kr=q["kr"], ki=q["ki"], fz_min=q["fz_min"])
+        status = status + flags["fz_limited"] * STATUS_BITS["fz_floor"]
+    return status
+
+
+# ---- issue #12 (additive): bumpless retuning and parameter indices ----
+
+def outer_index(name):
+    """Index of a parameter in the outer vector (:data:`OUTER_LAYOUT`).
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`OUTER_LAYOUT` (e.g. ``"tilt"``).
+
+    Returns
+    -------
+    int
+        Its first index (dimensionless).
+
+    Raises
+    ------
+    KeyError
+        If no parameter has that name.
+    """
+    k = 0
+    for entry, size, _ in OUTER_LAYOUT:
+        if entry == name:
+            return k
+        k += size
+    raise KeyError(name)
+
+
+def _matched_output(ca, cfg, meas, ref, integ, q):
+    """What the command is made of, per axis and affine in the integrator: it is matched across a retune.
+
+    PID: the tilt accelerations a_x/g, a_y/g and the thrust m (g + a_z) of (24)-(28); backstepping: the
+    force F_d of (11). Equal values give equal commands at any yaw (the yaw only rotates them).
+    """
+    if cfg.controller == "backstepping":
+        from quadsym.laws.backstepping import backstepping_function
+
+        out = backstepping_function()(xi=meas[0:3], xi_dot=meas[3:6], xi_d=ref[0:3], xi_dot_d=ref[3:6],
+                                      xi_ddot_d=ref[6:9], rho=integ, psi_d=0, m=q["m"], g=q["g"], lam=q["lam"],
+                                      kr=q["kr"], ki=q["ki"], fz_min=q["fz_min"])
+        return out["F_d"]
+    from quadsym.laws.pid import pid_function
+
+    out = pid_function("pid")(xi=meas[0:3], xi_dot=meas[3:6], xi_d=ref[0:3], xi_dot_d=ref[3:6],
+                              xi_ddot_d=ref[6:9], sigma=integ, psi=0, m=q["m"], g=q["g"], p=q["p"], i=q["i"],
+                              d=q["d"])
+    acc = out["acc_cmd"]
+    return ca.vertcat(acc[0] / q["g"], acc[1] / q["g"], q["m"] * (q["g"] + acc[2]))
+
+
+@lru_cache(maxsize=None)
+def bumpless_function(cfg):
+    """CasADi Function ``quadsym_bumpless``: the integrator after a retune that keeps the command.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop (its law); the parameters are inputs.
+
+    Returns
+    -------
+    casadi.Function
+        (meas[6] (m, m/s), ref[9] (m, m/s, m/s^2), integ[3], prm[25], prm_new[25]) ->
+        integ_new[3]: per axis, the integrator (m s for the PID's sigma, m for rho) for which the new
+        parameters give the old command at those inputs; an axis whose new integral gain is 0 keeps
+        its integrator.
+    """
+    import casadi as ca
+
+    n_outer = sum(size for _, size, _ in OUTER_LAYOUT)
+    meas, ref, integ = ca.SX.sym("meas", 6), ca.SX.sym("ref", 9), ca.SX.sym("integ", 3)
+    prm, prm_new = ca.SX.sym("prm", n_outer), ca.SX.sym("prm_new", n_outer)
+    old = _matched_output(ca, cfg, meas, ref, integ, _split(ca, prm, OUTER_LAYOUT))
+    q_new = _split(ca, prm_new, OUTER_LAYOUT)
+    zero = _matched_output(ca, cfg, meas, ref, ca.SX.zeros(3), q_new)
+    slope = ca.diag(ca.jacobian(_matched_output(ca, cfg, meas, ref, integ, q_new), integ))
+    solved = (old - zero) / ca.if_else(slope == 0, 1, slope)
+    integ_new = ca.vertcat(*[ca.if_else(slope[k] == 0, integ[k], solved[k]) for k in range(3)])
+    return ca.Function("quadsym_bumpless", [meas, ref, integ, prm, prm_new], [integ_new],
+                       ["meas", "ref", "integ", "prm", "prm_new"], ["integ_new"], {"cse": True})
+
+
+# ---- issue #12 (additive): what a valid parameter vector is, once for Python and the C API ----
+
+#: Rule of each outer parameter: "positive" (> 0), "nonnegative" (>= 0), "tilt" (0 < v < pi/2),
+#: "above NAME" (> that parameter of the same vector); every value must also be finite.
+OUTER_RULES = {"m": "positive", "g": "positive", "lam": "positive", "kr": "positive", "ki": "nonnegative",
+               "p": "positive", "i": "nonnegative", "d": "nonnegative", "fz_min": "positive", "tilt": "tilt",
+               "thrust_min": "positive", "thrust_max": "above thrust_min", "period": "positive"}
+#: Rule of each inner parameter (as :data:`OUTER_RULES`).
+INNER_RULES = {"att_p": "positive", "att_i": "nonnegative", "att_d": "nonnegative", "arm": "positive",
+               "thrust_factor": "positive", "drag_factor": "positive", "mass": "positive", "omega_h": "positive",
+               "omega_max": "above omega_h", "att_limit": "positive", "dt": "positive"}
+_RULE_TEXT = {"positive": "> 0", "nonnegative": ">= 0", "tilt": "in (0, pi/2) rad"}
+
+
+def _entries(layout):
+    k = 0
+    for name, size, unit in layout:
+        for j in range(size):
+            yield k, (f"{name}[{j}]" if size > 1 else name), name, unit
+            k += 1
+
+
+def parameter_name(index):
+    """The name of an entry of the joined vector (outer, then inner), e.g. ``"outer lam[1]"``.
+
+    Parameters
+    ----------
+    index : int
+        Index into the outer vector followed by the inner one (dimensionless).
+
+    Returns
+    -------
+    str
+        ``"outer NAME"`` or ``"inner NAME"``, with ``[j]`` for per-axis entries.
+    """
+    n_outer = sum(size for _, size, _ in OUTER_LAYOUT)
+    layout, k, which = (OUTER_LAYOUT, index, "outer") if index < n_outer else (INNER_LAYOUT, index - n_outer, "inner")
+    for j, label, _, _ in _entries(layout):
+        if j == k:
+            return f"{which} {label}"
+    raise IndexError(index)
+
+
+def check_parameters(outer, inner):
+    """0 if the vectors are valid, else 1 + the index of the first bad entry (as ``quadsym_check_params``).
+
+    Parameters
+    ----------
+    outer : sequence of float
+        The outer vector (:data:`OUTER_LAYOUT`, its units).
+    inner : sequence of float
+        The inner vector (:data:`INNER_LAYOUT`, its units).
+
+    Returns
+    -------
+    int
+        0, or 1 + the index into outer followed by inner (dimensionless): all non-finite values are
+        found first (outer, then inner), then the rules of :data:`OUTER_RULES` and :data:`INNER_RULES`
+        in layout order.
+    """
+    import math
+
+    outer, inner = [float(v) for v in outer], [float(v) for v in inner]
+    joined = outer + inner
+    for k, v in enumerate(joined):
+        if not math.isfinite(v):
+            return 1 + k
+    for base, vector, layout, rules in ((0, outer, OUTER_LAYOUT, OUTER_RULES),
+                                        (len(outer), inner, INNER_LAYOUT, INNER_RULES)):
+        first = {name: k for k, _, name, _ in reversed(list(_entries(layout)))}
+        for k, _, name, _ in _entries(layout):
+            rule, v = rules[name], vector[k]
+            if rule == "positive":
+                ok = v > 0
+            elif rule == "nonnegative":
+                ok = v >= 0
+            elif rule == "tilt":
+                ok = 0 < v < math.pi / 2
+            else:
+                ok = v > vector[first[rule.split()[1]]]
+            if not ok:
+                return 1 + base + k
+    return 0
+
+
+def rules_c():
+    """The C of :func:`check_parameters`' rule checks (``o``, ``i``: the outer and inner arrays).
+
+    Returns
+    -------
+    str
+        C statements, one ``if (!(...)) return 1 + index;`` per entry.
+    """
+    lines = []
+    n_outer = sum(size for _, size, _ in OUTER_LAYOUT)
+    for base, var, layout, rules in ((0, "o", OUTER_LAYOUT, OUTER_RULES), (n_outer, "i", INNER_LAYOUT, INNER_RULES)):
+        first = {name: k for k, _, name, _ in reversed(list(_entries(layout)))}
+        for k, label, name, _ in _entries(layout):
+            rule, v = rules[name], f"{var}[{k}]"
+            if rule == "positive":
+                cond = f"{v} > 0"
+            elif rule == "nonnegative":
+                cond = f"{v} >= 0"
+            elif rule == "tilt":
+                cond = f"{v} > 0 && {v} < (quadsym_real)1.5707963267948966"
+            else:
+                cond = f"{v} > {var}[{first[rule.split()[1]]}]"
+            lines.append(f"    if (!({cond})) return {1 + base + k}; /* {label} */")
+    return "\n".join(lines)
+
+
+def rules_text():
+    """The rules in words, for documentation.
+
+    Returns
+    -------
+    str
+        One clause per parameter name, e.g. ``"tilt in (0, pi/2) rad"``.
+    """
+    parts = []
+    for rules in (OUTER_RULES, INNER_RULES):
+        for name, rule in rules.items():
+            parts.append(f"{name} {_RULE_TEXT.get(rule, '> ' + rule.split()[-1])}")
+    return ", ".join(parts)

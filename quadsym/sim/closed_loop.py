@@ -257,7 +257,7 @@ def _items(vector):
 
 
 @shared_doc(**LOOP_DOCS)
-def outer_law(cfg, measured, ref, integ, params=None):
+def outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
     """The outer position law with the tilt limit: commands, the integrator's rate and the hold mask.
 
     {{Parameters: cfg}}
@@ -269,6 +269,9 @@ def outer_law(cfg, measured, ref, integ, params=None):
         rho (backstepping) or sigma (PID).
     params : dict, optional
         :func:`outer_parameters`, as numbers (default) or CasADi symbols.
+    psi_d : casadi.SX or float, optional
+        Desired yaw (rad), default 0: both laws rotate by it, (17)-(18) and (22)-(23) (ERRATA 5, 6);
+        it is the command's yaw.
 
     Returns
     -------
@@ -282,12 +285,12 @@ def outer_law(cfg, measured, ref, integ, params=None):
     if cfg.controller == "backstepping":
         law = {k: q[k] for k in ("m", "g", "lam", "kr", "ki", "fz_min")}
         out = backstepping_function()(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
-                                      xi_ddot_d=xi_ddot_d, rho=integ, psi_d=0, **law)
+                                      xi_ddot_d=xi_ddot_d, rho=integ, psi_d=psi_d, **law)
         rate_of_integral = out["rho_dot"]
     else:
         law = {k: q[k] for k in ("m", "g", "p", "i", "d")}
         out = pid_function("pid")(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
-                                  xi_ddot_d=xi_ddot_d, sigma=integ, psi=0, **law)
+                                  xi_ddot_d=xi_ddot_d, sigma=integ, psi=psi_d, **law)
         rate_of_integral = out["sigma_dot"]
     phi_d, theta_d = out["phi_d"], out["theta_d"]
     hold = ca.SX.ones(3)
@@ -295,6 +298,8 @@ def outer_law(cfg, measured, ref, integ, params=None):
         limit = q["tilt"]
         # psi_d = 0: theta_d drives x, phi_d drives y; hold an axis' integrator while its command is clipped
         hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
+        if not (isinstance(psi_d, (int, float)) and psi_d == 0):  # issue #12: yaw (additive)
+            hold = _yawed_tilt_hold(ca, ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, psi_d)
         phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
         theta_d = ca.fmin(ca.fmax(theta_d, -limit), limit)
     # thrust limits: at least a tenth of hover thrust (f_z <= 0 never reaches the mixer), at most
@@ -303,12 +308,24 @@ def outer_law(cfg, measured, ref, integ, params=None):
     clipped = ca.fmin(ca.fmax(mu_d, q["thrust_min"]), q["thrust_max"])
     hold = ca.vertcat(hold[0], hold[1], hold[2] * (clipped == mu_d))
     w_d_dot = out["w_d_dot"] + (clipped - mu_d) / q["m"]
-    cmd = ca.vertcat(phi_d, theta_d, 0, clipped, w_d_dot)
+    cmd = ca.vertcat(phi_d, theta_d, psi_d, clipped, w_d_dot)
     return cmd, rate_of_integral, hold
 
 
+def _yawed_tilt_hold(ca, theta_ok, phi_ok, psi_d):
+    """Hold mask (x, y, 1) at yaw psi_d: an Earth axis holds while a clipped command it feeds is clipped.
+
+    theta_d takes x with cos psi_d and y with sin psi_d, phi_d x with sin and y with -cos (22)-(23);
+    at psi_d = 0 this is the unyawed mask (theta_d holds x, phi_d holds y).
+    """
+    c, s = ca.cos(psi_d), ca.sin(psi_d)
+    hold_x = ca.logic_and(ca.logic_or(theta_ok, c == 0), ca.logic_or(phi_ok, s == 0))
+    hold_y = ca.logic_and(ca.logic_or(theta_ok, s == 0), ca.logic_or(phi_ok, c == 0))
+    return ca.vertcat(hold_x, hold_y, 1)
+
+
 @shared_doc(**LOOP_DOCS)
-def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1):
+def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1, psi_d=0):
     """One outer-law update: held commands and the integrator after one period.
 
     Conditional integration (not while ``active`` is 0, nor on an axis whose
@@ -328,6 +345,8 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
         :func:`outer_parameters` as numbers (default) or CasADi symbols, plus ``period`` (s).
     active : casadi.SX or int
         1 while flying; 0 holds the integrator.
+    psi_d : casadi.SX or float, optional
+        Desired yaw (rad), default 0 (see :func:`outer_law`).
 
     Returns
     -------
@@ -338,7 +357,7 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
 
     q = outer_parameters(cfg) if params is None else params
     period = 1.0 / cfg.rate if params is None else q["period"]
-    cmd, rate_of_integral, hold = outer_law(cfg, measured, ref, integ, q)
+    cmd, rate_of_integral, hold = outer_law(cfg, measured, ref, integ, q, psi_d=psi_d)
     integ_next = integ + active * period * hold * rate_of_integral
     if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
         lam = q["lam"] if hasattr(q["lam"], "nnz") else ca.DM(q["lam"])

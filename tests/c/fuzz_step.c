@@ -65,8 +65,9 @@
 #define KNOWN_BITS                                                                                          \
     (QUADSYM_STATUS_TILT_X_LIMITED | QUADSYM_STATUS_TILT_Y_LIMITED | QUADSYM_STATUS_THRUST_LIMITED |        \
      QUADSYM_STATUS_FZ_FLOOR | QUADSYM_STATUS_BAD_STATE | QUADSYM_STATUS_BAD_SETPOINT |                     \
-     QUADSYM_STATUS_BAD_COMMAND | QUADSYM_STATUS_NOT_INITIALIZED | QUADSYM_STATUS_BAD_OUTPUT)
-#define N_BITS 13
+     QUADSYM_STATUS_BAD_COMMAND | QUADSYM_STATUS_NOT_INITIALIZED | QUADSYM_STATUS_BAD_OUTPUT |                 \
+     QUADSYM_STATUS_BAD_DT | QUADSYM_STATUS_COMMAND_LIMITED)
+#define N_BITS 15
 
 /* ------------------------------------------------------------------------------------------------ */
 /* limits from the caller (the Python design) */
@@ -132,7 +133,7 @@ static int finite3(const quadsym_real *v) { return isfinite(v[0]) && isfinite(v[
 static int state_outer_finite(const quadsym_state_t *s) { return finite3(s->position) && finite3(s->velocity); }
 static int state_inner_finite(const quadsym_state_t *s) { return finite3(s->euler) && finite3(s->body_rates); }
 static int setpoint_finite(const quadsym_setpoint_t *s) {
-    return finite3(s->position) && finite3(s->velocity) && finite3(s->acceleration);
+    return finite3(s->position) && finite3(s->velocity) && finite3(s->acceleration) && isfinite(s->yaw);
 }
 static int command_finite(const quadsym_attitude_command_t *c) {
     return isfinite(c->roll) && isfinite(c->pitch) && isfinite(c->yaw) && isfinite(c->thrust) &&
@@ -179,7 +180,8 @@ static void check_outer(uint32_t st, const quadsym_attitude_command_t *cmd, cons
         if (sp_bad != !!(st & QUADSYM_STATUS_BAD_SETPOINT)) violation("outer: BAD_SETPOINT flag wrong", (double)st);
     }
     if (!command_finite(cmd)) violation("outer: command not finite", (double)cmd->thrust);
-    if (cmd->yaw != 0) violation("outer: yaw command not 0", (double)cmd->yaw);
+    if (!state_bad && sp && setpoint_finite(sp) && !(st & QUADSYM_STATUS_BAD_OUTPUT) && cmd->yaw != sp->yaw)
+        violation("outer: yaw command not the setpoint's", (double)cmd->yaw);
     if (!(fabs((double)cmd->roll) <= lim.tilt * (1 + TOL))) violation("outer: |roll| beyond the tilt limit", cmd->roll);
     if (!(fabs((double)cmd->pitch) <= lim.tilt * (1 + TOL)))
         violation("outer: |pitch| beyond the tilt limit", (double)cmd->pitch);
@@ -192,9 +194,11 @@ static void check_outer(uint32_t st, const quadsym_attitude_command_t *cmd, cons
             cmd->vertical_accel != 0)
             violation("outer: bad state/output without the level hover command", (double)cmd->thrust);
     } else {
-        if ((st & QUADSYM_STATUS_TILT_X_LIMITED) && !near(fabs((double)cmd->pitch), lim.tilt))
+        /* at yaw 0 pitch holds x and roll y; at another yaw either clipped command holds both */
+        const int either = near(fabs((double)cmd->pitch), lim.tilt) || near(fabs((double)cmd->roll), lim.tilt);
+        if ((st & QUADSYM_STATUS_TILT_X_LIMITED) && !(cmd->yaw == 0 ? near(fabs((double)cmd->pitch), lim.tilt) : either))
             violation("outer: TILT_X_LIMITED but |pitch| not at the limit", (double)cmd->pitch);
-        if ((st & QUADSYM_STATUS_TILT_Y_LIMITED) && !near(fabs((double)cmd->roll), lim.tilt))
+        if ((st & QUADSYM_STATUS_TILT_Y_LIMITED) && !(cmd->yaw == 0 ? near(fabs((double)cmd->roll), lim.tilt) : either))
             violation("outer: TILT_Y_LIMITED but |roll| not at the limit", (double)cmd->roll);
         if ((st & QUADSYM_STATUS_THRUST_LIMITED) && !near((double)cmd->thrust, lim.thrust_min) &&
             !near((double)cmd->thrust, lim.thrust_max))
@@ -244,10 +248,11 @@ static void check_inner(uint32_t st, const quadsym_real omega[4], const quadsym_
     if (st & ~KNOWN_BITS) violation("inner: unknown status bits", (double)st);
     if (st & QUADSYM_STATUS_NOT_INITIALIZED) violation("inner: NOT_INITIALIZED on an initialised controller", st);
     if (state_bad != !!(st & QUADSYM_STATUS_BAD_STATE)) violation("inner: BAD_STATE flag wrong", (double)st);
-    if (!state_bad && !command_finite(cmd_used) != !!(st & QUADSYM_STATUS_BAD_COMMAND))
+    if (!state_bad && (!cmd_used || !command_finite(cmd_used)) != !!(st & QUADSYM_STATUS_BAD_COMMAND))
         violation("inner: BAD_COMMAND flag wrong", (double)st);
     check_rotors(st, omega, armed);
-    if (st != QUADSYM_STATUS_OK && memcmp(before->att_int, ctrl.att_int, sizeof ctrl.att_int))
+    if ((st & ~QUADSYM_STATUS_COMMAND_LIMITED) != QUADSYM_STATUS_OK &&
+        memcmp(before->att_int, ctrl.att_int, sizeof ctrl.att_int))
         violation("inner: attitude integrators changed on a flagged step", (double)st);
     if (memcmp(before->integ, ctrl.integ, sizeof ctrl.integ) || memcmp(before->prev_ref, ctrl.prev_ref,
                                                                         sizeof ctrl.prev_ref) ||
@@ -282,6 +287,13 @@ static void bad_init(quadsym_real bad_value, int slot) {
     uint32_t st;
     int k;
     ++n_bad_init;
+    {
+        static const int zero_ok[] = FUZZ_ZERO_OK; /* slots where 0 is valid (integral and D gains) */
+        unsigned j;
+        for (j = 0; j < sizeof zero_ok / sizeof zero_ok[0]; ++j) {
+            if (zero_ok[j] == slot && bad_value == 0) bad_value = -1;
+        }
+    }
     if (slot < QUADSYM_N_OUTER_PARAMS) {
         p.outer[slot] = bad_value;
     } else {
@@ -320,7 +332,7 @@ static void uninitialised_calls(const quadsym_state_t *s, const quadsym_setpoint
     }
     if (st != QUADSYM_STATUS_NOT_INITIALIZED) violation("uninitialised: inner", (double)st);
     quadsym_reset(&blank, s, sp);
-    if (blank.initialized) violation("uninitialised: reset initialised it", 0);
+    if (quadsym_initialized(&blank)) violation("uninitialised: reset initialised it", 0);
 }
 
 /* NULL pointers: the implementation tolerates them; nothing may crash and nothing unsafe come out */
@@ -403,11 +415,11 @@ static void run_period(const quadsym_state_t *state, const quadsym_setpoint_t *s
             given = &cmd_fuzz[n];
             ++n_fuzzed_cmd;
         } else if (use_fuzz[n] == 2) {
-            given = NULL; /* the held command */
+            given = NULL; /* refused: BAD_COMMAND (it once meant the held command) */
             ++n_held_cmd;
         }
-        used = given ? given : &ctrl.held;
-        if (state_inner_finite(&inner_states[n]) && !command_finite(used)) ++nonfinite_command;
+        used = given;
+        if (state_inner_finite(&inner_states[n]) && (!used || !command_finite(used))) ++nonfinite_command;
         if (!state_inner_finite(&inner_states[n])) ++nonfinite_attitude;
         before = ctrl;
         omega[0] = omega[1] = omega[2] = omega[3] = (quadsym_real)NAN;
@@ -525,7 +537,7 @@ static int fuzz_armed(void) {
 static const char *bit_name(int b) {
     static const char *names[N_BITS] = {"TILT_X_LIMITED", "TILT_Y_LIMITED", "THRUST_LIMITED", "FZ_FLOOR", "BIT4",
                                         "BIT5", "BIT6", "BIT7", "BAD_STATE", "BAD_SETPOINT", "BAD_COMMAND",
-                                        "NOT_INITIALIZED", "BAD_OUTPUT"};
+                                        "NOT_INITIALIZED", "BAD_OUTPUT", "BAD_DT", "COMMAND_LIMITED"};
     return names[b];
 }
 
