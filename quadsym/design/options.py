@@ -1,4 +1,5 @@
-"""The design options of every command (--vehicle/--design/--mass/--g/--wn/--zeta/--lam) and the
+"""The design options of every command (--vehicle/--design/--mass/--g/--wn/--zeta/--lam and every
+vehicle field: --thrust-factor/--drag-factor/--max-rotor-speed/--motor-lag/--arm/--inertia) and the
 Design they describe."""
 
 from quadsym.common.errors import QuadsymError
@@ -8,7 +9,7 @@ __all__ = ["add_design_options", "design_from_args", "DesignParser"]
 
 
 def add_design_options(parser):
-    """Add --vehicle/--design/--mass/--g/--wn/--zeta/--lam to an argparse parser.
+    """Add --vehicle/--design/--mass/--g/--wn/--zeta/--lam and the vehicle options to an argparse parser.
 
     Parameters
     ----------
@@ -27,6 +28,15 @@ def add_design_options(parser):
     parser.add_argument("--wn", metavar="W[,WY,WZ]", help="natural frequency wn (rad/s), one or x,y,z")
     parser.add_argument("--zeta", metavar="Z[,ZY,ZZ]", help="damping ratio zeta (> 0), one or x,y,z")
     parser.add_argument("--lam", metavar="L[,LY,LZ]", help="sliding weight lambda (1/s); default zeta*wn")
+    # the vehicle: every field (issue #12)
+    parser.add_argument("--thrust-factor", metavar="N_S2", help="rotor thrust factor t (N s^2)")
+    parser.add_argument("--drag-factor", metavar="N_M_S2", help="rotor drag factor d (N m s^2)")
+    parser.add_argument("--max-rotor-speed", metavar="RAD/S", help="largest rotor speed (rad/s)")
+    parser.add_argument("--motor-lag", metavar="S", help="first-order motor time constant (s), 0: none")
+    parser.add_argument("--arm", metavar="M", help="arm length l (m)")
+    parser.add_argument("--inertia", metavar="I[,IYY,IZZ]",
+                        help="principal moments Ixx,Iyy,Izz (kg m^2), one or three; a triangle-inequality "
+                             "excess up to 2 %% is accepted with a warning")
 
 
 def design_from_args(args):
@@ -57,6 +67,12 @@ def design_from_args(args):
         "wn": per_axis("--wn", args.wn, "rad/s"),
         "zeta": per_axis("--zeta", args.zeta),
         "lam": per_axis("--lam", args.lam, "1/s"),
+        "thrust_factor": positive_number("--thrust-factor", getattr(args, "thrust_factor", None), "N s^2"),
+        "drag_factor": positive_number("--drag-factor", getattr(args, "drag_factor", None), "N m s^2"),
+        "max_rotor_speed": positive_number("--max-rotor-speed", getattr(args, "max_rotor_speed", None), "rad/s"),
+        "motor_time_constant": _lag(getattr(args, "motor_lag", None)),
+        "arm_length": positive_number("--arm", getattr(args, "arm", None), "m"),
+        "inertia": per_axis("--inertia", getattr(args, "inertia", None), "kg m^2"),
     }
     if args.design is not None:
         design = load_design(args.design)
@@ -67,6 +83,18 @@ def design_from_args(args):
     return design
 
 
+
+
+def _lag(text):
+    """--motor-lag: a finite number >= 0 (s), or None."""
+    from quadsym.common.parsing import UsageError, number
+
+    if text is None:
+        return None
+    value = number("--motor-lag", text)
+    if value < 0:
+        raise UsageError(f"--motor-lag must be >= 0 (s), got {text}")
+    return value
 
 
 class DesignParser(ModuleParser):

@@ -13,7 +13,8 @@ from numbers import Real
 from quadsym.common.checks import positive as _positive
 from quadsym.common.errors import ParameterError
 
-__all__ = ["STANDARD_GRAVITY", "AXES", "DEFAULT_ATTITUDE", "Vehicle", "AxisDesign", "Design", "default_lam"]
+__all__ = ["STANDARD_GRAVITY", "AXES", "DEFAULT_ATTITUDE", "INERTIA_TOLERANCE", "InertiaWarning", "Vehicle",
+           "AxisDesign", "Design", "default_lam"]
 
 #: Standard gravity (m/s^2), the conventional value (CGPM 1901, ISO 80000-3).
 STANDARD_GRAVITY = 9.80665
@@ -22,12 +23,24 @@ STANDARD_GRAVITY = 9.80665
 AXES = ("x", "y", "z")
 
 
+#: How far a principal moment may exceed the sum of the other two (a fraction of that sum) and still be
+#: accepted, with an :class:`InertiaWarning`: identified or CAD inertias (RotorPy's Crazyflie: Izz
+#: 1 % above Ixx + Iyy) break the rigid-body triangle inequality by rounding and measurement error.
+INERTIA_TOLERANCE = 0.02
+
+
+class InertiaWarning(UserWarning):
+    """An inertia breaks the triangle inequality by less than :data:`INERTIA_TOLERANCE`: accepted."""
+
+
 def _three(name, values):
-    """``values`` as a list of 3 (x, y, z), or None; anything else raises."""
+    """``values`` as a list of 3 (x, y, z), or None; one number stands for all three; anything else raises."""
     if values is None:
         return None
+    if isinstance(values, Real) and not isinstance(values, bool):
+        return [values] * 3
     if isinstance(values, (str, bytes)) or not hasattr(values, "__len__") or len(values) != 3:
-        raise ParameterError(name, values, "three numbers (x, y, z)")
+        raise ParameterError(name, values, "one number or three (x, y, z)")
     return list(values)
 
 
@@ -124,12 +137,22 @@ class Vehicle:
         if isinstance(inertia, (str, bytes)) or not hasattr(inertia, "__len__") or len(inertia) != 3:
             raise ParameterError("inertia", inertia, "three numbers (Ixx, Iyy, Izz) in kg m^2")
         inertia = tuple(_positive(f"inertia[{i}]", v, "kg m^2") for i, v in enumerate(inertia))
-        # Rigid-body law: each principal moment is at most the sum of the other two.
-        a, b, c = inertia
-        if a > b + c or b > a + c or c > a + b:
-            raise ParameterError(
-                "inertia", inertia, "principal moments of a rigid body (each <= sum of the other two)"
-            )
+        # Rigid-body law: each principal moment is at most the sum of the other two; within
+        # INERTIA_TOLERANCE of it (measurement and rounding error) accepted with a warning.
+        for k, axis in enumerate(("Ixx", "Iyy", "Izz")):
+            rest = sum(inertia) - inertia[k]
+            excess = inertia[k] / rest - 1.0
+            if excess > INERTIA_TOLERANCE:
+                raise ParameterError(
+                    "inertia", inertia, f"principal moments of a rigid body: {axis} exceeds the sum of the "
+                    f"other two by {100 * excess:.3g} %, more than the {100 * INERTIA_TOLERANCE:g} % tolerated"
+                )
+            if excess > 0:
+                import warnings
+
+                warnings.warn(f"inertia {inertia}: {axis} exceeds the sum of the other two by {100 * excess:.3g} % "
+                              f"(a rigid body has at most the sum); accepted, within the "
+                              f"{100 * INERTIA_TOLERANCE:g} % tolerance", InertiaWarning, stacklevel=3)
         set_(self, "inertia", inertia)
         hover = math.sqrt(self.mass * self.gravity / (4.0 * self.thrust_factor))
         if self.max_rotor_speed is None:
@@ -258,8 +281,13 @@ class Design:
         """The three axis designs as a dict keyed ``"x"``, ``"y"``, ``"z"``."""
         return {axis: getattr(self, axis) for axis in AXES}
 
-    def with_overrides(self, *, mass=None, gravity=None, wn=None, zeta=None, lam=None):
+    def with_overrides(self, *, mass=None, gravity=None, wn=None, zeta=None, lam=None, thrust_factor=None,
+                       drag_factor=None, max_rotor_speed=None, motor_time_constant=None, arm_length=None,
+                       inertia=None):
         """Return a copy with some values replaced.
+
+        Per-axis values take the forms the command line takes: one number for all three axes, or
+        three (x, y, z).
 
         Parameters
         ----------
@@ -267,15 +295,28 @@ class Design:
             New mass (kg).
         gravity : float, optional
             New g (m/s^2).
-        wn : sequence of 3 floats, optional
-            New per-axis natural frequencies (x, y, z) (rad/s).
-        zeta : sequence of 3 floats, optional
-            New per-axis damping ratios (x, y, z) (dimensionless).
-        lam : sequence of 3 floats, optional
-            New per-axis sliding-surface weights lambda (x, y, z) (1/s).
+        wn : float or sequence of 3 floats, optional
+            New natural frequencies, one for all axes or per axis (x, y, z) (rad/s).
+        zeta : float or sequence of 3 floats, optional
+            New damping ratios, one or per axis (x, y, z) (dimensionless).
+        lam : float or sequence of 3 floats, optional
+            New sliding-surface weights lambda, one or per axis (x, y, z) (1/s).
             When wn or zeta is given and lam is not, lam is recomputed from
             the new values by :func:`default_lam`: the old lam was chosen
             for the old poles.
+        thrust_factor : float, optional
+            New rotor thrust factor t (N s^2).
+        drag_factor : float, optional
+            New rotor drag factor d (N m s^2).
+        max_rotor_speed : float, optional
+            New largest rotor speed (rad/s).
+        motor_time_constant : float, optional
+            New first-order motor lag (s), >= 0.
+        arm_length : float, optional
+            New arm length l (m).
+        inertia : float or sequence of 3 floats, optional
+            New principal moments (Ixx, Iyy, Izz), one for all three or each (kg m^2); see
+            :data:`INERTIA_TOLERANCE`.
 
         Returns
         -------
@@ -283,13 +324,14 @@ class Design:
             A new design; this one is unchanged (it is frozen).
         """
         wn, zeta, lam = (_three(name, values) for name, values in (("wn", wn), ("zeta", zeta), ("lam", lam)))
+        inertia = _three("inertia", inertia)
         vehicle = self.vehicle
-        if mass is not None or gravity is not None:
-            vehicle = replace(
-                vehicle,
-                mass=vehicle.mass if mass is None else mass,
-                gravity=vehicle.gravity if gravity is None else gravity,
-            )
+        changes = {key: value for key, value in (
+            ("mass", mass), ("gravity", gravity), ("thrust_factor", thrust_factor), ("drag_factor", drag_factor),
+            ("max_rotor_speed", max_rotor_speed), ("motor_time_constant", motor_time_constant),
+            ("arm_length", arm_length), ("inertia", None if inertia is None else tuple(inertia))) if value is not None}
+        if changes:
+            vehicle = replace(vehicle, **changes)
         axes = {}
         for i, axis in enumerate(AXES):
             old = getattr(self, axis)
