@@ -19,6 +19,9 @@ from quadsym.design.params import AXES, STANDARD_GRAVITY, AxisDesign, Design, Ve
 from quadsym.laws.pid import integrator_initial_condition, pid_function
 from quadsym.design.presets import preset, preset_names
 from quadsym.laws.tracker_params import tracker_parameters
+from quadsym.controller.controller import Controller
+from quadsym.controller.c_controller import CController
+from quadsym.controller.types import Command, Flags, Setpoint, State
 
 
 __all__ = [
@@ -27,11 +30,17 @@ __all__ = [
     "STANDARD_GRAVITY",
     "AxisDesign",
     "AxisGains",
+    "CController",
+    "Command",
+    "Controller",
     "Design",
     "DesignFileError",
     "DesignGains",
+    "Flags",
     "ParameterError",
     "QuadsymError",
+    "Setpoint",
+    "State",
     "UnknownPresetError",
     "Vehicle",
     "backstepping_function",
