@@ -772,7 +772,7 @@ Earth frame with z up; body z along the thrust; Euler angles roll phi, pitch the
 sequence; rotors in a + layout: 1 front (+x), 2 right (-y), 3 back (-x), 4 left (+y), 1 and 3 turning
 clockwise seen from above. SI units throughout (m, m/s, rad, rad/s, N). The yaw of the setpoint is
 commanded as given, and the tilt is rotated by it. Mappings to PX4 (NED/FRD), Crazyflie (degrees,
-PWM) and RotorPy/scipy quaternions: quadsym's [docs/conventions.md](https://github.com/quadsym/quadsym/blob/main/docs/conventions.md).
+PWM) and RotorPy/scipy quaternions: `docs/conventions.md` in the quadsym repository.
 
 ## Gains: baked in and at run time
 

@@ -1,0 +1,133 @@
+"""quadsym's law flown in RotorPy 3 (issue #12), against RotorPy's SE3Control in the same run.
+
+The vehicle is RotorPy's Crazyflie; the quadsym design is that vehicle (``design_from_rotorpy``,
+its inertia accepted within the triangle tolerance) with wn = 4 rad/s on every axis. Measured (this
+file's flights, RMS position error over the flight):
+
+| trajectory | SE3Control | quadsym PID | quadsym backstepping |
+|---|---:|---:|---:|
+| RotorPy circle (ThreeDCircularTraj, 10 s) | 0.0198 m | 0.0140 m | 0.0109 m |
+| hover at (0, 0, 1) from (0.5, -0.4, 0.7), 6 s | 0.2025 m | 0.1852 m | |
+| MinSnap through 5 waypoints, 5.7 s | 0.1340 m | | 0.1348 m |
+| circle with RotorPy's sinusoidal yaw, 10 s | 0.0207 m | 0.0163 m | |
+
+``pytest -s`` prints them again. quadsym's default crazyflie preset
+(wn = 2 rad/s, mass 27 g against RotorPy's 30 g) flies the same circle at about 3 x SE3Control's
+RMS: the design, not the adapter, sets that (see the report of issue #12).
+"""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+rotorpy = pytest.importorskip("rotorpy")
+
+from rotorpy.controllers.quadrotor_control import SE3Control  # noqa: E402
+from rotorpy.environments import Environment  # noqa: E402
+from rotorpy.trajectories.circular_traj import ThreeDCircularTraj  # noqa: E402
+from rotorpy.trajectories.hover_traj import HoverTraj  # noqa: E402
+from rotorpy.trajectories.minsnap import MinSnap  # noqa: E402
+from rotorpy.vehicles.crazyflie_params import quad_params  # noqa: E402
+from rotorpy.vehicles.multirotor import Multirotor  # noqa: E402
+
+from quadsym.common.errors import ParameterError  # noqa: E402
+from quadsym.design.params import InertiaWarning  # noqa: E402
+from quadsym.integrations.rotorpy import RotorPyController, design_from_rotorpy  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def design():
+    with pytest.warns(InertiaWarning):
+        base = design_from_rotorpy(quad_params)
+    return base.with_overrides(wn=4.0)
+
+
+def fly(controller, trajectory, t_final, start=None):
+    """One RotorPy flight (cmd_ctatt, 100 Hz): the state and flat-output histories."""
+    flat = trajectory.update(0.0)
+    x0 = {"x": np.array(flat["x"] if start is None else start, dtype=float), "v": np.array(flat["x_dot"], dtype=float),
+          "q": np.array([0.0, 0.0, 0.0, 1.0]), "w": np.zeros(3), "wind": np.zeros(3),
+          "rotor_speeds": np.full(4, 1788.53)}
+    vehicle = Multirotor(quad_params, initial_state=x0, control_abstraction="cmd_ctatt")
+    env = Environment(vehicle=vehicle, controller=controller, trajectory=trajectory, sim_rate=100)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return env.run(t_final=t_final, plot=False, animate_bool=False, verbose=False)
+
+
+def rms(result):
+    error = np.linalg.norm(result["state"]["x"] - result["flat"]["x"], axis=1)
+    return float(np.sqrt(np.mean(error ** 2)))
+
+
+@pytest.fixture(scope="module")
+def circle(design):
+    out = {"se3": fly(SE3Control(quad_params), ThreeDCircularTraj(), 10.0)}
+    for law in ("pid", "backstepping"):
+        out[law] = fly(RotorPyController(design, law=law), ThreeDCircularTraj(), 10.0)
+    out["pid-c"] = fly(RotorPyController(design, law="pid", backend="c"), ThreeDCircularTraj(), 10.0)
+    return out
+
+
+@pytest.mark.parametrize("law", ["pid", "backstepping"])
+def test_circle_tracks_within_1_1_of_se3control(circle, law):
+    print(f"circle RMS: SE3Control {rms(circle['se3']):.4f} m, quadsym {law} {rms(circle[law]):.4f} m")
+    assert rms(circle[law]) <= 1.1 * rms(circle["se3"])
+
+
+def test_c_backend_flies_the_same_flight_bit_for_bit(circle):
+    assert np.array_equal(circle["pid"]["state"]["x"], circle["pid-c"]["state"]["x"])
+    assert np.array_equal(circle["pid"]["control"]["cmd_q"], circle["pid-c"]["control"]["cmd_q"])
+
+
+def test_hover_with_offset(design):
+    target = HoverTraj(x0=np.array([0.0, 0.0, 1.0]))
+    start = [0.5, -0.4, 0.7]
+    se3 = fly(SE3Control(quad_params), target, 6.0, start)
+    ours = fly(RotorPyController(design), target, 6.0, start)
+    final = np.linalg.norm(ours["state"]["x"][-1] - [0.0, 0.0, 1.0])
+    print(f"hover-with-offset RMS: SE3Control {rms(se3):.4f} m, quadsym {rms(ours):.4f} m, final {final:.4f} m")
+    assert final < 0.03
+    assert rms(ours) <= 1.1 * rms(se3)
+
+
+def test_minsnap(design):
+    points = np.array([[0.0, 0.0, 1.0], [1.0, 0.5, 1.2], [0.0, 1.0, 1.0], [-1.0, 0.0, 0.8], [0.0, 0.0, 1.0]])
+    def trajectory():
+        return MinSnap(points, yaw_angles=np.zeros(len(points)), v_avg=1.0, verbose=False)
+    duration = float(trajectory().t_keyframes[-1]) + 1.0
+    se3 = fly(SE3Control(quad_params), trajectory(), duration)
+    ours = fly(RotorPyController(design, law="backstepping"), trajectory(), duration)
+    print(f"MinSnap RMS: SE3Control {rms(se3):.4f} m, quadsym {rms(ours):.4f} m over {duration:.1f} s")
+    assert rms(ours) <= 1.5 * rms(se3)
+
+
+def _yaw_error(result):
+    from quadsym.controller.conventions import euler_from_quaternion_xyzw
+
+    yaw = np.array([euler_from_quaternion_xyzw(q)[2] for q in result["state"]["q"]])
+    wanted = np.asarray(result["flat"]["yaw"], dtype=float)
+    return np.abs(np.angle(np.exp(1j * (yaw - wanted)))), wanted
+
+
+def test_yawing_trajectory(design):
+    """RotorPy's circle with its sinusoidal yaw (+-1.26 rad at 2.5 rad/s): the position tracks as well as
+    SE3Control's, and the yaw as well: its lag is RotorPy's cmd_ctatt attitude loop's (rate damping
+    without a rate feed-forward), the same for both controllers."""
+    se3 = fly(SE3Control(quad_params), ThreeDCircularTraj(yaw_bool=True), 10.0)
+    ours = fly(RotorPyController(design), ThreeDCircularTraj(yaw_bool=True), 10.0)
+    (ours_yaw, wanted), (se3_yaw, _) = _yaw_error(ours), _yaw_error(se3)
+    print(f"yawing circle RMS: SE3Control {rms(se3):.4f} m, quadsym {rms(ours):.4f} m; yaw error RMS "
+          f"SE3Control {np.sqrt(np.mean(se3_yaw ** 2)):.4f} rad, quadsym {np.sqrt(np.mean(ours_yaw ** 2)):.4f} rad")
+    assert np.ptp(wanted) > 2.0  # it really yawed
+    assert np.sqrt(np.mean(ours_yaw ** 2)) <= 1.05 * np.sqrt(np.mean(se3_yaw ** 2))
+    assert rms(ours) <= 1.1 * rms(se3)
+
+
+def test_adapter_checks_its_arguments():
+    with pytest.raises(ParameterError, match="backend"):
+        RotorPyController(backend="fortran")
+    with pytest.raises(ParameterError, match="quad_params"):
+        design_from_rotorpy({"mass": 0.03})
