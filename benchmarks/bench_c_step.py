@@ -53,7 +53,7 @@ def main(argv=None):
         export_c(design, export, law="backstepping", precision="double", check=True)
         binary = Path(tmp, "bench_harness")
         _run([args.cc, "-O2", *STRICT_FLAGS, "-I", export, HARNESS, HANDWRITTEN,
-              *(export / name for name in ("quadsym_generated.c", "quadsym_controller.c", "quadsym_sil.c")),
+              *(export / name for name in ("quadsym_generated.c", "quadsym_controller.c", "quadsym_plant.c", "quadsym_sil.c")),
               "-lm", "-o", binary], "compiling the harness")
         out = _run([binary, args.passes, args.repeats, *(repr(float(v)) for v in prm)], "the harness").stdout
         print(f"outer step, design {design.name}, law backstepping, double, {args.cc} -O2 {' '.join(STRICT_FLAGS)}")

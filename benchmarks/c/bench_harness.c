@@ -25,9 +25,11 @@
 
 #include "quadsym_controller.h"
 #include "quadsym_generated.h"
+#include "quadsym_sil.h"
 
 #define N_INPUTS 4096
 #define N_PRM 25
+#define SIL_PERIOD_INDEX 24  /* period in OUTER_LAYOUT */
 #define MAX_REPEATS 101
 #define TOLERANCE 1e-12
 
@@ -38,6 +40,7 @@ void handwritten_step_identities(const double meas[6], const double ref[9], cons
 
 static double meas[N_INPUTS][6], ref[N_INPUTS][9], integ[N_INPUTS][3], prev_ref[N_INPUTS][3], armed[N_INPUTS];
 static double prm[N_PRM];
+static double zero_yaw = 0.0; /* psi_d input of quadsym_outer (the hand-written step is flown at yaw 0) */
 static volatile double psi_input = 0.0; /* psi_d = 0, read at run time: the hand-written code computes its cos/sin */
 static volatile double sink;
 
@@ -85,6 +88,8 @@ static void generated_one(int i, double cmd[5], double integ_next[3], double *st
     arg[3] = prev_ref[i];
     arg[4] = &armed[i];
     arg[5] = prm;
+    arg[6] = &prm[SIL_PERIOD_INDEX]; /* dt: the nominal period */
+    arg[7] = &zero_yaw;
     res[0] = cmd;
     res[1] = integ_next;
     res[2] = status;
@@ -100,6 +105,8 @@ static double pass_generated(void) {
     double cmd[5], integ_next[3], status, acc = 0.0;
     int i;
     arg[5] = prm;
+    arg[6] = &prm[SIL_PERIOD_INDEX];
+    arg[7] = &zero_yaw;
     res[0] = cmd;
     res[1] = integ_next;
     res[2] = &status;
@@ -189,7 +196,6 @@ static double median(double *v, int n) {
 
 #define SIL_MAX_ROWS 20000
 #define SIL_OMEGA_H_INDEX 13 /* omega_h in INNER_LAYOUT */
-#define SIL_PERIOD_INDEX 24  /* period in OUTER_LAYOUT */
 
 static double sil_refs[9 * SIL_MAX_ROWS], sil_states[QUADSYM_STATE_SIZE * SIL_MAX_ROWS];
 static quadsym_controller_t sil_ctrl;
