@@ -223,3 +223,19 @@ def test_integrator_reset_per_axis():
         lam = ctrl.parameters["lam"][2]
         assert after[2] == -(1 - 0.9) / lam  # integral action 0 for the last error
     assert py.integrator == c.integrator
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_at_yaw_90_degrees_a_clipped_roll_holds_the_x_integrator(law):
+    """At psi_d = pi/2 the x error is flown by roll: its clipping holds the x integrator, not the y one."""
+    design = quadsym.preset("crazyflie")
+    ctrl = Controller(design, law)
+    state, far = State((0, 0, 1), (0, 0, 0)), Setpoint((5.0, 0, 1), yaw=math.pi / 2)
+    ctrl.reset(state, far)
+    before = ctrl.integrator
+    cmd = ctrl.step(state, far, 0.01)
+    assert cmd.flags & Flags.TILT_X_LIMITED and not cmd.flags & Flags.TILT_Y_LIMITED
+    assert abs(cmd.roll) == pytest.approx(math.pi / 6) and abs(cmd.pitch) < 1e-9
+    cmd = ctrl.step(state, far, 0.01)
+    assert ctrl.integrator[0] == before[0]  # held while its command is clipped (no jump: the goal stands still)
+    assert ctrl.integrator[1] == before[1]  # no y error: nothing to integrate

@@ -6,6 +6,7 @@ import ctypes
 import math
 import re
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -255,3 +256,23 @@ def test_firmware_links_the_controller_alone_and_readme_states_the_footprint(two
     measured = re.search(r"Stack of the outer path: at most (\d+) bytes", readme)
     assert measured and 0 < int(measured.group(1)) < 4096
     assert re.search(r"\| `qa_generated\.c` \| \d+ \|", readme)
+
+
+FLIGHT_API = Path(__file__).resolve().parent / "c" / "test_flight_api.c"
+
+
+@pytest.mark.parametrize("law, precision", [("pid", "double"), ("backstepping", "double"), ("pid", "float")])
+def test_flight_api_clean_under_sanitizers(tmp_path, law, precision):
+    directory = tmp_path / "export"
+    export_c(preset("ardrone2"), directory, law=law, precision=precision, check=False)
+    flags = [*STRICT_FLAGS, "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+             "-fno-omit-frame-pointer", "-I", str(directory)]
+    macros = [f"-DI_TILT={outer_index('tilt')}", f"-DI_THRUST_MIN={outer_index('thrust_min')}",
+              f"-DI_THRUST_MAX={outer_index('thrust_max')}", f"-DI_KI={outer_index('ki')}", f"-DI_I={outer_index('i')}"]
+    exe = tmp_path / "flight_api"
+    proc = subprocess.run(["cc", *flags, *macros, str(FLIGHT_API), str(directory / "quadsym_generated.c"),
+                           str(directory / "quadsym_controller.c"), "-lm", "-o", str(exe)], capture_output=True,
+                          text=True)
+    assert proc.returncode == 0, proc.stderr
+    run = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert run.returncode == 0 and "all flight API checks passed" in run.stdout, run.stdout + run.stderr

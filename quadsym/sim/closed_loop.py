@@ -316,11 +316,12 @@ def _yawed_tilt_hold(ca, theta_ok, phi_ok, psi_d):
     """Hold mask (x, y, 1) at yaw psi_d: an Earth axis holds while a clipped command it feeds is clipped.
 
     theta_d takes x with cos psi_d and y with sin psi_d, phi_d x with sin and y with -cos (22)-(23);
-    at psi_d = 0 this is the unyawed mask (theta_d holds x, phi_d holds y).
+    a weight below 1e-9 (cos(pi/2) in floating point) counts as none, so at psi_d = 0 this is the
+    unyawed mask (theta_d holds x, phi_d holds y) and at pi/2 the exchanged one.
     """
-    c, s = ca.cos(psi_d), ca.sin(psi_d)
-    hold_x = ca.logic_and(ca.logic_or(theta_ok, c == 0), ca.logic_or(phi_ok, s == 0))
-    hold_y = ca.logic_and(ca.logic_or(theta_ok, s == 0), ca.logic_or(phi_ok, c == 0))
+    c, s = ca.fabs(ca.cos(psi_d)) < 1e-9, ca.fabs(ca.sin(psi_d)) < 1e-9
+    hold_x = ca.logic_and(ca.logic_or(theta_ok, c), ca.logic_or(phi_ok, s))
+    hold_y = ca.logic_and(ca.logic_or(theta_ok, s), ca.logic_or(phi_ok, c))
     return ca.vertcat(hold_x, hold_y, 1)
 
 
