@@ -276,3 +276,10 @@ def test_flight_api_clean_under_sanitizers(tmp_path, law, precision):
     assert proc.returncode == 0, proc.stderr
     run = subprocess.run([str(exe)], capture_output=True, text=True)
     assert run.returncode == 0 and "all flight API checks passed" in run.stdout, run.stdout + run.stderr
+
+
+@pytest.mark.parametrize("prefix", ["9lives", "Upper", "a-b", "x_", ""])
+def test_export_c_refuses_a_bad_prefix(quadsym_exe, clean_env, tmp_path, prefix):
+    done = subprocess.run([quadsym_exe, "export-c", "--prefix", prefix, "--out", str(tmp_path / "out")],
+                          capture_output=True, text=True, env=clean_env, timeout=120)
+    assert done.returncode == 2 and "--prefix" in done.stderr and not (tmp_path / "out").exists()

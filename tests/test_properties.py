@@ -498,7 +498,8 @@ def test_outer_law_never_exceeds_its_tilt_and_thrust_limits(design, controller, 
     """
     cfg = LoopConfig(design, controller, tilt_limit=tilt)
     prm = outer_vector(cfg)
-    cmd, integ_next, status = _outer_function(controller)(meas, ref, integ, prev_ref, armed, prm)
+    dt, psi_d = prm[-1], 0.0  # the nominal period (the last entry), no yaw
+    cmd, integ_next, status = _outer_function(controller)(meas, ref, integ, prev_ref, armed, prm, dt, psi_d)
     cmd, integ_next, status = np.array(cmd).ravel(), np.array(integ_next).ravel(), int(float(status))
     v = design.vehicle
     m, g = v.mass, v.gravity

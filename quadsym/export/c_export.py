@@ -490,8 +490,8 @@ def measure_footprint(files, cc="cc"):
              "| object | text (bytes) | data | bss |", "|---|---:|---:|---:|", *rows, "",
              "Code of the outer path (`nm -S`): " + ", ".join(
                  f"`{name}` {symbols[name]} bytes" for name in sorted(symbols)
-                 if name in ("quadsym_outer", "quadsym_outer_step_dt", "quadsym_check_params", "params_checksum",
-                             "quadsym_initialized") or name.startswith(("casadi_f", "quadsym_f"))) + ".", "",
+                 if name in ("quadsym_outer", "quadsym_outer_step_dt", "params_checksum", "quadsym_initialized")
+                 or name.startswith(("casadi_f", "quadsym_f"))) + " (static helpers are inlined into them).", "",
              f"Stack of the outer path: at most {stack} bytes, the sum of the frames (`-fstack-usage`) of "
              + ", ".join(f"`{name}` ({frames[name]})" for name in sorted(path)) + ". The controller memory "
              "(`quadsym_controller_t`) is the caller's: `quadsym_controller_size()` bytes, no work arrays."]

@@ -313,7 +313,7 @@ def outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
 
 
 def _yawed_tilt_hold(ca, theta_ok, phi_ok, psi_d):
-    """Hold mask (x, y, 1) at yaw psi_d: an Earth axis holds while a clipped command it feeds is clipped.
+    """Hold mask (x, y, 1) at yaw psi_d: 0 for an Earth axis that feeds a clipped tilt command (it holds).
 
     theta_d takes x with cos psi_d and y with sin psi_d, phi_d x with sin and y with -cos (22)-(23);
     a weight below 1e-9 (cos(pi/2) in floating point) counts as none, so at psi_d = 0 this is the
