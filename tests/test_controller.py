@@ -239,3 +239,23 @@ def test_at_yaw_90_degrees_a_clipped_roll_holds_the_x_integrator(law):
     cmd = ctrl.step(state, far, 0.01)
     assert ctrl.integrator[0] == before[0]  # held while its command is clipped (no jump: the goal stands still)
     assert ctrl.integrator[1] == before[1]  # no y error: nothing to integrate
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_overflowing_inputs_give_the_same_safe_command(law):
+    """Finite inputs the law overflows on (1e308 m): both twins return the level hover command flagged
+    BAD_OUTPUT and keep their memory, identically."""
+    design = quadsym.preset("crazyflie")
+    py, c = Controller(design, law), CController(design, law)
+    state, setpoint = State((0, 0, 1), (0, 0, 0)), Setpoint((0, 0, 1), yaw=0.3)
+    for ctrl in (py, c):
+        ctrl.reset(state, setpoint)
+        ctrl.step(state, setpoint, 0.01)
+    far = Setpoint((1e308, -1e308, 1e308), (-1e308, 1e308, -1e308), yaw=0.3)  # P e + D e_dot: inf - inf
+    before = py.integrator
+    a, b = py.step(state, far, 0.01), c.step(state, far, 0.01)
+    assert _same(a, b) and a.flags & Flags.BAD_OUTPUT
+    assert a.roll == 0 and a.pitch == 0 and a.yaw == 0.3 and a.thrust == pytest.approx(0.027 * 9.80665)
+    assert py.integrator == before == c.integrator
+    a, b = py.step(state, setpoint, 0.01), c.step(state, setpoint, 0.01)
+    assert _same(a, b) and not a.flags & Flags.BAD_OUTPUT
