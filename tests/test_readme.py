@@ -16,13 +16,14 @@ TEXT = README.read_text()
 BLOCKS = re.findall(r"```(\w+)\n(.*?)```", TEXT, flags=re.S)
 
 
-def _console_examples():
-    """(command, expected output) for every `$ quadsym ...` line of a console block."""
-    examples = []
+def _console_blocks():
+    """Per console block, its `$ quadsym ...` commands with the output shown under each."""
+    blocks = []
     for kind, block in BLOCKS:
         if kind != "console":
             continue
         lines = block.splitlines()
+        examples = []
         for k, line in enumerate(lines):
             if not line.startswith("$ quadsym "):
                 continue
@@ -32,10 +33,13 @@ def _console_examples():
                     break
                 output.append(following)
             examples.append((line[2:].split("  #")[0].strip(), output))
-    return examples
+        if examples:
+            blocks.append(examples)
+    return blocks
 
 
-EXAMPLES = _console_examples()
+CONSOLE = _console_blocks()
+EXAMPLES = [example for block in CONSOLE for example in block]
 TIMING = "  wall_time_s"  # the one line that differs between runs
 
 
@@ -59,16 +63,18 @@ def _matches(shown, expected):
     return True
 
 
-@pytest.mark.parametrize("command, expected", EXAMPLES, ids=[c for c, _ in EXAMPLES])
-def test_console_example_is_real_output(command, expected, quadsym_exe, clean_env, tmp_path):
-    argv = shlex.split(command)
-    done = subprocess.run([quadsym_exe, *argv[1:]], capture_output=True, text=True, env=clean_env, cwd=tmp_path,
-                          timeout=600)
-    shown = [x for x in (done.stdout + done.stderr).splitlines() if not x.startswith(TIMING)]
-    if not expected:  # a command shown without its output: it must succeed
-        assert done.returncode == 0, done.stderr
-        return
-    assert _matches(shown, [x for x in expected if not x.startswith(TIMING)]), "\n".join(shown)
+@pytest.mark.parametrize("block", CONSOLE, ids=[b[0][0] for b in CONSOLE])
+def test_console_example_is_real_output(block, quadsym_exe, clean_env, tmp_path):
+    """Each block's commands in order, in one directory (a later one may read what an earlier one wrote)."""
+    for command, expected in block:
+        argv = shlex.split(command)
+        done = subprocess.run([quadsym_exe, *argv[1:]], capture_output=True, text=True, env=clean_env,
+                              cwd=tmp_path, timeout=900)
+        shown = [x for x in (done.stdout + done.stderr).splitlines() if not x.startswith(TIMING)]
+        if not expected:  # a command shown without its output: it must succeed
+            assert done.returncode == 0, (command, done.stderr)
+            continue
+        assert _matches(shown, [x for x in expected if not x.startswith(TIMING)]), command + "\n" + "\n".join(shown)
 
 
 PYTHON_BLOCKS = [code for kind, code in BLOCKS if kind == "python"]

@@ -254,7 +254,7 @@ def test_jump_estimate_is_third_order_on_a_smooth_path():
     for k in range(1, 200):
         ref, before = circle(k * T), circle((k - 1) * T)
         meas = np.concatenate([ref[0:3], ref[3:6]])
-        _, sigma_next, _, _ = outer(meas, ref, sigma, before[0:3], 0.0, prm)
+        _, sigma_next, _, _ = outer(meas, ref, sigma, before[0:3], 0.0, prm, T, 0.0)  # dt = T, psi_d = 0
         jump = -(np.array(sigma_next).ravel() - sigma) * lam
         assert np.linalg.norm(jump) <= 1.01 * T**3 * jerk / 6 + 1e-15
         assert np.linalg.norm(jump) < 0.01 * T**2 * radius * omega**2 / 2  # what the old estimate was off by

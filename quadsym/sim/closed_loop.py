@@ -280,7 +280,7 @@ def _items(vector):
 
 
 @shared_doc(**LOOP_DOCS)
-def outer_law(cfg, measured, ref, integ, params=None):
+def outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
     """The outer position law with the tilt limit: commands, the integrator's rate and the hold mask.
 
     {{Parameters: cfg}}
@@ -292,6 +292,9 @@ def outer_law(cfg, measured, ref, integ, params=None):
         rho (backstepping) or sigma (PID).
     params : dict, optional
         :func:`outer_parameters`, as numbers (default) or CasADi symbols.
+    psi_d : casadi.SX or float, optional
+        Desired yaw (rad), default 0: both laws rotate by it, (17)-(18) and (22)-(23) (ERRATA 5, 6);
+        it is the command's yaw.
 
     Returns
     -------
@@ -299,11 +302,11 @@ def outer_law(cfg, measured, ref, integ, params=None):
         The 5 commands, d/dt of the integrator, and 1/0 per axis: 0 while its command (tilt, thrust) is
         clipped.
     """
-    law = _outer_law(cfg, measured, ref, integ, params)
+    law = _outer_law(cfg, measured, ref, integ, params, psi_d=psi_d)
     return law["cmd"], law["rate"], law["unclipped"]
 
 
-def _outer_law(cfg, measured, ref, integ, params=None):
+def _outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
     """:func:`outer_law` with what the anti-windup needs: a dict of ``cmd``, ``rate``, ``unclipped`` and
     ``allowed`` (1 per axis where integrating moves the command away from the limit it is on, or where it is on
     none: one-sided conditional integration)."""
@@ -314,12 +317,12 @@ def _outer_law(cfg, measured, ref, integ, params=None):
     if cfg.controller == "backstepping":
         law = {k: q[k] for k in ("m", "g", "lam", "kr", "ki", "fz_min")}
         out = backstepping_function()(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
-                                      xi_ddot_d=xi_ddot_d, rho=integ, psi_d=0, **law)
+                                      xi_ddot_d=xi_ddot_d, rho=integ, psi_d=psi_d, **law)
         rate_of_integral = out["rho_dot"]
     else:
         law = {k: q[k] for k in ("m", "g", "p", "i", "d")}
         out = pid_function("pid")(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
-                                  xi_ddot_d=xi_ddot_d, sigma=integ, psi=0, **law)
+                                  xi_ddot_d=xi_ddot_d, sigma=integ, psi=psi_d, **law)
         rate_of_integral = out["sigma_dot"]
     phi_d, theta_d = out["phi_d"], out["theta_d"]
     hold = ca.SX.ones(3)
@@ -327,6 +330,8 @@ def _outer_law(cfg, measured, ref, integ, params=None):
         limit = q["tilt"]
         # psi_d = 0: theta_d drives x, phi_d drives y; hold an axis' integrator while its command is clipped
         hold = ca.vertcat(ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, 1)
+        if not (isinstance(psi_d, (int, float)) and psi_d == 0):  # issue #12: yaw (additive)
+            hold = _yawed_tilt_hold(ca, ca.fabs(theta_d) <= limit, ca.fabs(phi_d) <= limit, psi_d)
         phi_d = ca.fmin(ca.fmax(phi_d, -limit), limit)
         theta_d = ca.fmin(ca.fmax(theta_d, -limit), limit)
     # altitude before horizontal demand: the thrust that keeps the vertical force the law asked for at the
@@ -352,7 +357,7 @@ def _outer_law(cfg, measured, ref, integ, params=None):
     clipped = ca.fmin(ca.fmax(mu, q["thrust_min"]), q["thrust_max"])
     hold = ca.vertcat(hold[0], hold[1], hold[2] * (clipped == mu))
     w_d_dot = out["w_d_dot"] + (clipped - mu_d) / q["m"]
-    cmd = ca.vertcat(phi_d, theta_d, 0, clipped, w_d_dot)
+    cmd = ca.vertcat(phi_d, theta_d, psi_d, clipped, w_d_dot)
     # one-sided conditional integration: on a limit, integrate only what moves the command off it. theta_d
     # grows with the x integrator, phi_d falls with the y one (psi_d = 0: phi_d = atan2(-f_y cos theta, f_z),
     # for the PID -a_y/g), the thrust grows with the z one; the exact law's f_z floor is a lower limit too
@@ -367,12 +372,29 @@ def _outer_law(cfg, measured, ref, integ, params=None):
     low = mu < q["thrust_min"]
     if cfg.controller == "backstepping":
         low = ca.logic_or(low, out["F_d"][2] < q["fz_min"])
+    if not (isinstance(psi_d, (int, float)) and psi_d == 0):
+        # yawed (issue #12): theta_d and phi_d each take both Earth axes; the one-sided rule above is written
+        # in the unyawed frame, so here an axis feeding a clipped angle holds (two-sided, as before)
+        allowed[0], allowed[1] = hold[0], hold[1]
     allowed[2] = 1 - ca.logic_or(ca.logic_and(mu > q["thrust_max"], r[2] > 0), ca.logic_and(low, r[2] < 0))
     return {"cmd": cmd, "rate": rate_of_integral, "unclipped": hold, "allowed": ca.vertcat(*allowed)}
 
 
+def _yawed_tilt_hold(ca, theta_ok, phi_ok, psi_d):
+    """Hold mask (x, y, 1) at yaw psi_d: 0 for an Earth axis that feeds a clipped tilt command (it holds).
+
+    theta_d takes x with cos psi_d and y with sin psi_d, phi_d x with sin and y with -cos (22)-(23);
+    a weight below 1e-9 (cos(pi/2) in floating point) counts as none, so at psi_d = 0 this is the
+    unyawed mask (theta_d holds x, phi_d holds y) and at pi/2 the exchanged one.
+    """
+    c, s = ca.fabs(ca.cos(psi_d)) < 1e-9, ca.fabs(ca.sin(psi_d)) < 1e-9
+    hold_x = ca.logic_and(ca.logic_or(theta_ok, c), ca.logic_or(phi_ok, s))
+    hold_y = ca.logic_and(ca.logic_or(theta_ok, s), ca.logic_or(phi_ok, c))
+    return ca.vertcat(hold_x, hold_y, 1)
+
+
 @shared_doc(**LOOP_DOCS)
-def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1):
+def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1, psi_d=0):
     """One outer-law update: held commands and the integrator after one period.
 
     The setpoint envelope (speed, acceleration and distance from the vehicle
@@ -397,6 +419,8 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
         :func:`outer_parameters` as numbers (default) or CasADi symbols, plus ``period`` (s).
     active : casadi.SX or int
         1 while flying; 0 holds the integrator.
+    psi_d : casadi.SX or float, optional
+        Desired yaw (rad), default 0 (see :func:`outer_law`).
 
     Returns
     -------
@@ -415,7 +439,7 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1)
     valid = ca.logic_and(ca.logic_and(ca.norm_2(ref[3:6]) <= q["max_speed"], ca.norm_2(ref[6:9]) <= q["max_accel"]),
                          ca.norm_2(ref[0:3] - measured[0:3]) <= q["max_distance"])
     ref = ca.if_else(valid, ref, ca.vertcat(previous_ref, ca.SX.zeros(6)))
-    law = _outer_law(cfg, measured, ref, integ, q)
+    law = _outer_law(cfg, measured, ref, integ, q, psi_d=psi_d)
     cmd, rate_of_integral, hold = law["cmd"], law["rate"], law["unclipped"]
     # on the ground (at most GROUND_HEIGHT up, thrust not above the weight) the ground, not the law, holds
     # the vehicle: the integrators would only wind up against it. The ground is a lower limit of z: the z
