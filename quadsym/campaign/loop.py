@@ -23,7 +23,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, REFERENCE_SIZE
-from quadsym.sim.plant import STATE_SIZE
+from quadsym.sim.plant import STATE_SIZE, rk4_with_ground
+from quadsym.sim.run_loop import cached_run
 
 __all__ = ["PLANT_PARAMETERS", "plant_parameter_vector", "CampaignLoop"]
 
@@ -87,14 +88,7 @@ def _parametric_plant_step(dt, gravity, lagged):
         return ca.vertcat(rigid, omega_dot)
 
     x0 = x if lagged else ca.vertcat(x[0:12], target)
-    k1 = f(x0)
-    k2 = f(x0 + dt / 2 * k1)
-    k3 = f(x0 + dt / 2 * k2)
-    k4 = f(x0 + dt * k3)
-    x1 = x0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    # inelastic, impenetrable ground, as quadsym.sim.plant: no z below 0, no downward speed on it
-    down = x1[2] <= 0
-    x1 = ca.vertcat(x1[0:2], ca.fmax(x1[2], 0), x1[3:5], ca.if_else(down, ca.fmax(x1[5], 0), x1[5]), x1[6:])
+    x1 = rk4_with_ground(f, x0, dt)
     return ca.Function("quadsym_campaign_plant_step", [x, cmd, force, p], [x1], {"cse": True})
 
 
@@ -109,21 +103,11 @@ def _period_function(cfg):
         return _FUNCTIONS[key]
     import casadi as ca
 
-    from quadsym.sim.closed_loop import inner_update, outer_update
+    from quadsym.sim.closed_loop import inner_update, outer_update, period_measurement, period_symbols
 
-    s = ca.SX.sym("s", LOOP_STATE_SIZE)
-    ref = ca.SX.sym("ref", REFERENCE_SIZE)
-    noise = ca.SX.sym("noise", 6)
-    dropped = ca.SX.sym("dropped")
-    motors_on = ca.SX.sym("motors_on")
-    force = ca.SX.sym("force", 3)
+    s, ref, noise, dropped, motors_on, force = period_symbols()
     p = ca.SX.sym("p", len(PLANT_PARAMETERS))
-    x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
-    fresh = x[0:6] + noise
-    measured = ca.if_else(dropped > 0.5, last, fresh)
-    period = 1.0 / cfg.rate
-    onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
-    measured = ca.if_else(dropped > 1.5, onboard, measured)
+    x, att, integ, previous_ref, measured = period_measurement(s, noise, dropped, 1.0 / cfg.rate, True)
     cmd, integ_next, _, flown = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
     step = _parametric_plant_step(1.0 / cfg.inner_rate, cfg.design.vehicle.gravity, key[5])
     for _ in range(cfg.inner_steps):
@@ -139,44 +123,23 @@ def _period_function(cfg):
 
 def _runner(cfg, periods, compiled):
     """The K-period run ``(s0, refs, noise, dropped, motors, force, p)`` of ``cfg``'s controller, built once."""
-    last = _LAST.get((id(cfg), periods, compiled))
-    if last is not None and last[0] is cfg:  # the config object of the last call: no hashing of the design
-        return last[1]
-    key = (_controller_key(cfg), periods, compiled)
-    if key not in _RUNNERS:
-        def build():
-            import casadi as ca
+    def build():
+        import casadi as ca
 
-            period = _period_function(cfg)
-            s = ca.MX.sym("s", LOOP_STATE_SIZE)
-            refs = ca.MX.sym("refs", REFERENCE_SIZE, periods)
-            noise = ca.MX.sym("noise", 6, periods)
-            dropped = ca.MX.sym("dropped", 1, periods)
-            motors = ca.MX.sym("motors", 1, periods)
-            force = ca.MX.sym("force", 3, periods)
-            p = ca.MX.sym("p", len(PLANT_PARAMETERS))
-            acc = period.mapaccum("quadsym_campaign_acc", periods, 1)
-            states, commands = acc(s, refs, noise, dropped, motors, force, ca.repmat(p, 1, periods))
-            return ca.Function(f"quadsym_campaign_run{periods}", [s, refs, noise, dropped, motors, force, p],
-                               [states, commands])
+        period = _period_function(cfg)
+        s = ca.MX.sym("s", LOOP_STATE_SIZE)
+        refs = ca.MX.sym("refs", REFERENCE_SIZE, periods)
+        noise = ca.MX.sym("noise", 6, periods)
+        dropped = ca.MX.sym("dropped", 1, periods)
+        motors = ca.MX.sym("motors", 1, periods)
+        force = ca.MX.sym("force", 3, periods)
+        p = ca.MX.sym("p", len(PLANT_PARAMETERS))
+        acc = period.mapaccum("quadsym_campaign_acc", periods, 1)
+        states, commands = acc(s, refs, noise, dropped, motors, force, ca.repmat(p, 1, periods))
+        return ca.Function(f"quadsym_campaign_run{periods}", [s, refs, noise, dropped, motors, force, p],
+                           [states, commands])
 
-        run = None
-        if compiled:
-            from quadsym.sim.compile import CompileError, compile_by_key, compiler_available
-
-            if compiler_available():
-                try:  # compiled before for this controller: loaded without building the graph
-                    run = compile_by_key(f"campaign {key[0]!r} {periods}", build)
-                except CompileError:
-                    pass  # CasADi's virtual machine: slower, same numbers
-        run = build() if run is None else run
-        if len(_RUNNERS) > 64:
-            _RUNNERS.clear()
-        _RUNNERS[key] = run
-    if len(_LAST) > 64:
-        _LAST.clear()
-    _LAST[(id(cfg), periods, compiled)] = (cfg, _RUNNERS[key])
-    return _RUNNERS[key]
+    return cached_run(_RUNNERS, _LAST, cfg, periods, compiled, lambda: _controller_key(cfg), "campaign", build)
 
 
 class CampaignLoop:

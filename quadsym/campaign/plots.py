@@ -4,10 +4,13 @@ against each drawn quantity, the worst flights' paths. Only drawing; the numbers
 import math
 
 import numpy as np
+from quadsym.common.docs import shared_doc
+from quadsym.outputs.plots import FIGURE_DOCS
 
 __all__ = ["histogram_plot", "parameter_plot", "worst_paths_plot"]
 
 
+@shared_doc(**FIGURE_DOCS)
 def histogram_plot(result, path):
     """Histograms of each metric over the flights, and the failures by kind; saved as PNG.
 
@@ -15,13 +18,9 @@ def histogram_plot(result, path):
     ----------
     result : CampaignResult
         The campaign.
-    path : str or os.PathLike
-        PNG file to write.
+    {{path}}
 
-    Returns
-    -------
-    pathlib.Path
-        The file written.
+    {{Returns: written}}
     """
     from pathlib import Path
 
@@ -100,6 +99,7 @@ def parameter_plot(result, path, metric="max_error_m"):
     return path
 
 
+@shared_doc(**FIGURE_DOCS)
 def worst_paths_plot(result, path):
     """The x-y paths of the worst flights against their references; saved as PNG.
 
@@ -107,13 +107,9 @@ def worst_paths_plot(result, path):
     ----------
     result : CampaignResult
         The campaign, its ``worst`` flights kept whole.
-    path : str or os.PathLike
-        PNG file to write.
+    {{path}}
 
-    Returns
-    -------
-    pathlib.Path
-        The file written.
+    {{Returns: written}}
     """
     from pathlib import Path
 

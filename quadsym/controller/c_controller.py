@@ -11,7 +11,8 @@ import math
 import numpy as np
 
 from quadsym.common.errors import ParameterError
-from quadsym.controller.controller import _Twin, _axes_mask, check_dt
+from quadsym.common.docs import shared_doc
+from quadsym.controller.controller import TWIN_DOCS, _Twin, _axes_mask, check_dt
 from quadsym.controller.types import Command, Flags
 
 __all__ = ["CController"]
@@ -26,9 +27,9 @@ class CController(_Twin):
     Parameters
     ----------
     design : Design
-        The vehicle and the per-axis design.
+        The vehicle and the per-axis design whose export is compiled.
     law : {"pid", "backstepping"}
-        The outer law.
+        The outer law exported.
     tilt_limit : float, optional
         Largest roll and pitch command (rad), in (0, pi/2); default pi/6.
     reference_jumps : {"compensate", "ignore"}, optional
@@ -90,53 +91,33 @@ class CController(_Twin):
         """The C controller memory (``quadsym_controller_t``), a ctypes buffer: for tests that corrupt it."""
         return self._memory
 
+    @shared_doc(**TWIN_DOCS)
     def reset(self, state, setpoint):
         """``quadsym_reset``: start from a state and setpoint (as :meth:`quadsym.Controller.reset`).
 
-        Parameters
-        ----------
-        state : State
-            The vehicle now (m, m/s).
-        setpoint : Setpoint
-            The first setpoint (m, rad).
+        {{Parameters: first}}
         """
         self._inputs(state, setpoint)
         s, sp = self._structs(state, setpoint)
         self._lib.quadsym_reset(self._ptr, ctypes.byref(s), ctypes.byref(sp))
 
+    @shared_doc(**TWIN_DOCS)
     def reset_integrator(self, axes="xyz"):
         """``quadsym_reset_integrator``: the integrator of some axes to its start for the last error.
 
-        Parameters
-        ----------
-        axes : str
-            The axes, e.g. ``"z"`` or ``"xy"``.
+        {{Parameters: axes}}
         """
         self._lib.quadsym_reset_integrator(self._ptr, _axes_mask(axes))
 
+    @shared_doc(**TWIN_DOCS)
     def step(self, state, setpoint, dt, armed=True):
         """``quadsym_outer_step_dt``: one outer step (as :meth:`quadsym.Controller.step`).
 
-        Parameters
-        ----------
-        state : State
-            The vehicle now (m, m/s).
-        setpoint : Setpoint
-            The setpoint now (m, m/s, m/s^2, rad).
-        dt : float
-            Time since the previous step (s), in (0, 1].
-        armed : bool, optional
-            False holds the integrators. Default True.
+        {{Parameters: step}}
 
-        Returns
-        -------
-        Command
-            Roll, pitch, yaw (rad), thrust (N), vertical acceleration (m/s^2) and the flags.
+        {{Returns: command}}
 
-        Raises
-        ------
-        ParameterError
-            If ``state``, ``setpoint`` or ``dt`` is not valid.
+        {{Raises: invalid}}
         """
         self._inputs(state, setpoint)
         dt = check_dt(dt)
@@ -147,15 +128,11 @@ class CController(_Twin):
         self._held = Command(cmd.roll, cmd.pitch, cmd.yaw, cmd.thrust, cmd.vertical_accel, Flags(int(status)))
         return self._held
 
+    @shared_doc(**TWIN_DOCS)
     def retune(self, design, tilt_limit=None):
         """``quadsym_set_params``: new gains and limits, checked first, bumpless.
 
-        Parameters
-        ----------
-        design : Design
-            The new design (same law).
-        tilt_limit : float, optional
-            New tilt limit (rad); default: keep the current one.
+        {{Parameters: retune}}
 
         Raises
         ------

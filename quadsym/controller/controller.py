@@ -14,8 +14,36 @@ import numpy as np
 
 from quadsym.common.errors import ParameterError
 from quadsym.controller.types import DT_MAX, Command, Flags, Setpoint, State
+from quadsym.common.docs import shared_doc
 
 __all__ = ["Controller", "law_vectors"]
+
+#: Parameters both twins (Python and C) document alike (``quadsym.common.docs``).
+TWIN_DOCS = {
+    "first": """state : State
+    The vehicle now (m, m/s).
+setpoint : Setpoint
+    The first setpoint (m, rad).""",
+    "step": """state : State
+    The vehicle now (m, m/s).
+setpoint : Setpoint
+    The setpoint now (m, m/s, m/s^2, rad).
+dt : float
+    Time since the previous step (s), in (0, 1]; at the first step after :meth:`reset`, the
+    period the loop runs at.
+armed : bool, optional
+    False holds the integrators (on the ground, motors off). Default True.""",
+    "axes": """axes : str
+    The axes, e.g. ``"z"`` or ``"xy"``.""",
+    "retune": """design : Design
+    The new design (same law).
+tilt_limit : float, optional
+    New tilt limit (rad); default: keep the current one.""",
+    "invalid": """ParameterError
+    If ``state``, ``setpoint`` or ``dt`` is not valid.""",
+    "command": """Command
+    Roll, pitch, yaw (rad), thrust (N), vertical acceleration (m/s^2) and the step's flags.""",
+}
 
 AXIS_BITS = {"x": 1, "y": 2, "z": 4}
 
@@ -186,18 +214,14 @@ class Controller(_Twin):
         """The command of the last step (held until the next), a :class:`Command`."""
         return self._held
 
+    @shared_doc(**TWIN_DOCS)
     def reset(self, state, setpoint):
         """Start (or restart) from a state and setpoint (as ``quadsym_reset``).
 
         The PID's integrator starts at sigma = -e(0)/lambda, so that it equals the backstepping law;
         backstepping's rho at 0. The held command is level hover.
 
-        Parameters
-        ----------
-        state : State
-            The vehicle now (m, m/s).
-        setpoint : Setpoint
-            The first setpoint (m, rad).
+        {{Parameters: first}}
         """
         from quadsym.export.functions import outer_index
 
@@ -212,43 +236,26 @@ class Controller(_Twin):
         self._prev_yaw = setpoint.yaw
         self._held = self._safe(Flags.NONE)
 
+    @shared_doc(**TWIN_DOCS)
     def reset_integrator(self, axes="xyz"):
         """Reset the outer integrator of some axes to its start for the last error (integral action 0).
 
-        Parameters
-        ----------
-        axes : str
-            The axes, e.g. ``"z"`` or ``"xy"``.
+        {{Parameters: axes}}
         """
         mask = _axes_mask(axes)
         for k in range(3):
             if mask & (1 << k):
                 self._integ[k] = self._start(k, self._last_ref[k] - self._last_meas[k])
 
+    @shared_doc(**TWIN_DOCS)
     def step(self, state, setpoint, dt, armed=True):
         """One outer step: the command for ``state`` toward ``setpoint``, ``dt`` after the previous step.
 
-        Parameters
-        ----------
-        state : State
-            The vehicle now (m, m/s).
-        setpoint : Setpoint
-            The setpoint now (m, m/s, m/s^2, rad).
-        dt : float
-            Time since the previous step (s), in (0, 1]; at the first step after :meth:`reset`, the
-            period the loop runs at.
-        armed : bool, optional
-            False holds the integrators (on the ground, motors off). Default True.
+        {{Parameters: step}}
 
-        Returns
-        -------
-        Command
-            Roll, pitch, yaw (rad), thrust (N), vertical acceleration (m/s^2) and the step's flags.
+        {{Returns: command}}
 
-        Raises
-        ------
-        ParameterError
-            If ``state``, ``setpoint`` or ``dt`` is not valid.
+        {{Raises: invalid}}
         """
         from quadsym.sim.buffers import evaluate
 
@@ -270,18 +277,14 @@ class Controller(_Twin):
         self._held = Command(*(float(v) for v in cmd), flags)
         return self._held
 
+    @shared_doc(**TWIN_DOCS)
     def retune(self, design, tilt_limit=None):
         """New gains and limits, checked first, bumpless (the command does not jump).
 
         The integrator is set so that the new parameters give the last step's command at the last
         step's inputs (``quadsym_bumpless``); an axis whose new integral gain is 0 keeps it.
 
-        Parameters
-        ----------
-        design : Design
-            The new design (same law).
-        tilt_limit : float, optional
-            New tilt limit (rad); default: keep the current one.
+        {{Parameters: retune}}
 
         Raises
         ------

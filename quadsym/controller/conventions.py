@@ -43,7 +43,7 @@ def quaternion_xyzw(roll, pitch, yaw):
     Parameters
     ----------
     roll, pitch, yaw : float
-        phi, theta, psi (rad).
+        quadsym's Euler angles phi, theta, psi (rad), as :func:`body_to_earth` takes them.
 
     Returns
     -------

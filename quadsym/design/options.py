@@ -7,6 +7,17 @@ from quadsym.common.parsing import ModuleParser, per_axis, positive_number
 
 __all__ = ["add_design_options", "design_from_args", "DesignParser"]
 
+#: The vehicle options beside --mass and --g: (option, metavar, help).
+_VEHICLE_OPTIONS = (
+    ("--thrust-factor", "N_S2", "rotor thrust factor t (N s^2)"),
+    ("--drag-factor", "N_M_S2", "rotor drag factor d (N m s^2)"),
+    ("--max-rotor-speed", "RAD/S", "largest rotor speed (rad/s)"),
+    ("--motor-lag", "S", "first-order motor time constant (s), 0: none"),
+    ("--arm", "M", "arm length l (m)"),
+    ("--inertia", "I[,IYY,IZZ]", "principal moments Ixx,Iyy,Izz (kg m^2), one or three; a triangle-inequality "
+                                  "excess up to 2 %% is accepted with a warning"),
+)
+
 
 def add_design_options(parser):
     """Add --vehicle/--design/--mass/--g/--wn/--zeta/--lam/--outer-from-inner and the vehicle options to an argparse parser.
@@ -32,14 +43,8 @@ def add_design_options(parser):
                         help="the paper's way: the design file's identified [inner] pitch/roll wn, zeta "
                              "become the outer x/y design (15)")
     # the vehicle: every field (issue #12)
-    parser.add_argument("--thrust-factor", metavar="N_S2", help="rotor thrust factor t (N s^2)")
-    parser.add_argument("--drag-factor", metavar="N_M_S2", help="rotor drag factor d (N m s^2)")
-    parser.add_argument("--max-rotor-speed", metavar="RAD/S", help="largest rotor speed (rad/s)")
-    parser.add_argument("--motor-lag", metavar="S", help="first-order motor time constant (s), 0: none")
-    parser.add_argument("--arm", metavar="M", help="arm length l (m)")
-    parser.add_argument("--inertia", metavar="I[,IYY,IZZ]",
-                        help="principal moments Ixx,Iyy,Izz (kg m^2), one or three; a triangle-inequality "
-                             "excess up to 2 %% is accepted with a warning")
+    for option, metavar, text in _VEHICLE_OPTIONS:
+        parser.add_argument(option, metavar=metavar, help=text)
 
 
 def design_from_args(args):

@@ -457,7 +457,7 @@ class LoopTransfer:
         Parameters
         ----------
         order : int, optional
-            Pade order. Default :data:`PADE_ORDER`.
+            Order of the Pade approximation of the delay (as :meth:`pade`). Default :data:`PADE_ORDER`.
 
         Returns
         -------

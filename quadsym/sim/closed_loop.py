@@ -45,7 +45,7 @@ from quadsym.common.docs import shared_doc
 
 __all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
            "inner_parameters", "outer_parameters", "outer_update", "inner_update", "outer_period_function",
-           "ATTITUDE_INTEGRAL_LIMIT", "GROUND_HEIGHT"]
+           "ATTITUDE_INTEGRAL_LIMIT", "GROUND_HEIGHT", "period_symbols", "period_measurement"]
 
 #: Parameters of the loop's functions, documented alike (``quadsym.common.docs``).
 LOOP_DOCS = {
@@ -511,6 +511,54 @@ def inner_update(cfg, x, att, cmd, params=None, active=1):
     return omega_cmd, att_next
 
 
+def period_symbols():
+    """The inputs of one outer period as CasADi symbols: s, ref, noise, dropped, motors_on, force.
+
+    Returns
+    -------
+    tuple of casadi.SX
+        Loop state (31), reference (9), noise (6), dropped, motors_on, force (3).
+    """
+    import casadi as ca
+
+    return (ca.SX.sym("s", LOOP_STATE_SIZE), ca.SX.sym("ref", REFERENCE_SIZE), ca.SX.sym("noise", 6),
+            ca.SX.sym("dropped"), ca.SX.sym("motors_on"), ca.SX.sym("force", 3))
+
+
+def period_measurement(s, noise, dropped, period, outage):
+    """What the outer law sees in a period: the fresh sample, the held one, or (link down) dead reckoning.
+
+    Parameters
+    ----------
+    s : casadi.SX (31)
+        The loop state.
+    noise : casadi.SX (6)
+        Measurement noise (m, m/s).
+    dropped : casadi.SX
+        0 fresh, 1 the packet lost (the last one held), 2 the link down.
+    period : float
+        Outer period T (s).
+    outage : bool
+        Build the link-down branch: x, y dead-reckoned from the last estimate with the onboard
+        velocity (trapezoidal rule), z and the velocity from the vehicle's own sensors.
+
+    Returns
+    -------
+    tuple of casadi.SX
+        The plant state (16), attitude integrators (3), outer integrator (3), previous reference (3)
+        and the measurement (6) of the loop state ``s``.
+    """
+    import casadi as ca
+
+    x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
+    fresh = x[0:6] + noise
+    measured = ca.if_else(dropped > 0.5, last, fresh)
+    if outage:
+        onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
+        measured = ca.if_else(dropped > 1.5, onboard, measured)
+    return x, att, integ, previous_ref, measured
+
+
 @lru_cache(maxsize=None)
 @shared_doc(**LOOP_DOCS)
 def outer_period_function(cfg):
@@ -531,20 +579,9 @@ def outer_period_function(cfg):
     """
     import casadi as ca
 
-    s = ca.SX.sym("s", LOOP_STATE_SIZE)
-    ref = ca.SX.sym("ref", REFERENCE_SIZE)
-    noise = ca.SX.sym("noise", 6)
-    dropped = ca.SX.sym("dropped")
-    motors_on = ca.SX.sym("motors_on")
-    force = ca.SX.sym("force", 3)
-    x, att, integ, last, previous_ref = s[0:16], s[16:19], s[19:22], s[22:28], s[28:31]
-    fresh = x[0:6] + noise
-    measured = ca.if_else(dropped > 0.5, last, fresh)
-    if cfg.faults.position_outage is not None:
-        # link down: dead-reckon x, y from the last estimate with the onboard velocity (trapezoidal rule)
-        period = 1.0 / cfg.rate
-        onboard = ca.vertcat(last[0:2] + period / 2 * (last[3:5] + fresh[3:5]), fresh[2:6])
-        measured = ca.if_else(dropped > 1.5, onboard, measured)
+    s, ref, noise, dropped, motors_on, force = period_symbols()
+    x, att, integ, previous_ref, measured = period_measurement(s, noise, dropped, 1.0 / cfg.rate,
+                                                               cfg.faults.position_outage is not None)
     cmd, integ_next, _, flown = outer_update(cfg, measured, ref, integ, previous_ref, active=motors_on)
     # the force input is always there; the plant only uses it when the faults have a gust (else it is 0)
     pushed = cfg.faults.gust is not None

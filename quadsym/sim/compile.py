@@ -140,10 +140,8 @@ def compile_by_key(key, build, cc="cc", flags=_FLAGS):
         with quadsym's source files and CasADi's version it names the library.
     build : callable
         ``build()`` returns the casadi.Function, called only when no library has that key yet.
-    cc : str
-        C compiler command.
-    flags : sequence of str
-        Compiler flags.
+    cc, flags : str, sequence of str
+        C compiler command and its flags (as :func:`compile_function`).
 
     Returns
     -------

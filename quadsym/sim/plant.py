@@ -25,7 +25,7 @@ from quadsym.laws import equations as eq
 from quadsym.laws.rotors import rotor_wrench
 from quadsym.laws.backend import casadi_ops
 
-__all__ = ["STATE_SIZE", "state_slices", "plant_rhs", "plant_step", "hover_state"]
+__all__ = ["rk4_with_ground", "STATE_SIZE", "state_slices", "plant_rhs", "plant_step", "hover_state"]
 
 STATE_SIZE = 16
 _SLICES = {"xi": slice(0, 3), "xi_dot": slice(3, 6), "eta": slice(6, 9), "w": slice(9, 12), "omega": slice(12, 16)}
@@ -115,6 +115,37 @@ def plant_rhs(ops, x, omega, vehicle, force=None):
                        eta_dot[0], eta_dot[1], eta_dot[2], w_dot[0], w_dot[1], w_dot[2]])
 
 
+def rk4_with_ground(f, x0, dt):
+    """One RK4 step of ``x_dot = f(x)`` from ``x0``, then the inelastic, impenetrable ground.
+
+    No z below 0 and no downward speed on it: the vehicle never sinks into the ground, and a
+    touchdown stops it (``quadsym.sim.failures`` reports the speed it had).
+
+    Parameters
+    ----------
+    f : callable
+        The right-hand side, on CasADi SX (16-state layout).
+    x0 : casadi.SX (16)
+        The state at the start of the step.
+    dt : float
+        Step (s).
+
+    Returns
+    -------
+    casadi.SX (16)
+        The state after the step.
+    """
+    import casadi as ca
+
+    k1 = f(x0)
+    k2 = f(x0 + dt / 2 * k1)
+    k3 = f(x0 + dt / 2 * k2)
+    k4 = f(x0 + dt * k3)
+    x1 = x0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    down = x1[2] <= 0
+    return ca.vertcat(x1[0:2], ca.fmax(x1[2], 0), x1[3:5], ca.if_else(down, ca.fmax(x1[5], 0), x1[5]), x1[6:])
+
+
 @lru_cache(maxsize=None)
 def _plant_step(vehicle, dt, motor_lag, rotor_efficiency, external_force):
     import casadi as ca
@@ -136,15 +167,7 @@ def _plant_step(vehicle, dt, motor_lag, rotor_efficiency, external_force):
         omega_dot = (target - omega) / tau_m if tau_m > 0 else ca.SX.zeros(4)
         return ca.vertcat(rigid, omega_dot)
 
-    x0 = x if tau_m > 0 else ca.vertcat(x[0:12], target)
-    k1 = f(x0)
-    k2 = f(x0 + dt / 2 * k1)
-    k3 = f(x0 + dt / 2 * k2)
-    k4 = f(x0 + dt * k3)
-    x1 = x0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    # inelastic, impenetrable ground: no z below 0, no downward speed on it
-    down = x1[2] <= 0
-    x1 = ca.vertcat(x1[0:2], ca.fmax(x1[2], 0), x1[3:5], ca.if_else(down, ca.fmax(x1[5], 0), x1[5]), x1[6:])
+    x1 = rk4_with_ground(f, x if tau_m > 0 else ca.vertcat(x[0:12], target), dt)
     if external_force:
         return ca.Function("quadsym_plant_step", [x, cmd, force], [x1], ["x", "omega_cmd", "force"], ["x_next"],
                            {"cse": True})

@@ -14,7 +14,7 @@ from quadsym.sim.plant import STATE_SIZE
 from quadsym.common.docs import shared_doc
 from quadsym.sim.closed_loop import LOOP_DOCS
 
-__all__ = ["run_loop", "initial_loop_state", "previous_reference", "prepare_loop"]
+__all__ = ["run_loop", "initial_loop_state", "previous_reference", "prepare_loop", "cached_run"]
 
 _RUNNERS = {}
 
@@ -22,35 +22,65 @@ _RUNNERS = {}
 _LAST = {}
 
 
-def _runner(cfg, periods, compiled):
-    """The K-period run Function of ``cfg`` (built once per (cfg, K, compiled))."""
-    last = _LAST.get((id(cfg), periods, compiled))
-    if last is not None and last[0] is cfg:  # the same config object as last time: no hashing of the design
-        return last[1]
-    key = (cfg, periods, compiled)
-    if key not in _RUNNERS:
-        # the whole K-period loop is generated and compiled (a C loop calling the period function):
-        # about 25 % faster than CasADi's mapaccum calling a compiled period function K times
-        def build():
-            return outer_period_function(cfg).mapaccum("quadsym_run", periods, 1)
+def cached_run(runners, last, cfg, periods, compiled, key, label, build):
+    """A K-period run Function, built (and compiled, when a compiler is there) once per key.
 
+    ``runners`` maps (``key()``, K, compiled) to the Function; ``last`` remembers the last config object per
+    (K, compiled), so a caller flying one config over and over does not hash its design again.
+
+    Parameters
+    ----------
+    runners, last : dict
+        The caches (a room's own; emptied past 64 entries).
+    cfg : LoopConfig
+        The loop.
+    periods : int
+        K, the number of outer periods.
+    compiled : bool
+        Compile to C (cached on disk) when a compiler is available.
+    key : callable
+        ``key()`` is what the generated code depends on.
+    label : str
+        Names the compiled library on disk (with ``key()``).
+    build : callable
+        ``build()`` makes the CasADi Function.
+
+    Returns
+    -------
+    casadi.Function
+        The run.
+    """
+    hit = last.get((id(cfg), periods, compiled))
+    if hit is not None and hit[0] is cfg:  # the same config object as last time: no hashing of the design
+        return hit[1]
+    k = key()
+    entry = (k, periods, compiled)
+    if entry not in runners:
         run = None
         if compiled:
             from quadsym.sim.compile import CompileError, compile_by_key, compiler_available
 
             if compiler_available():
-                try:  # a library compiled before for this config is loaded without building the graph
-                    run = compile_by_key(f"run_loop {cfg._key()!r} {periods}", build)
+                try:  # a library compiled before for this key is loaded without building the graph
+                    run = compile_by_key(f"{label} {k!r} {periods}", build)
                 except CompileError:
                     pass  # fall back to CasADi's virtual machine: slower, same numbers
         run = build() if run is None else run
-        if len(_RUNNERS) > 64:
-            _RUNNERS.clear()
-        _RUNNERS[key] = run
-    if len(_LAST) > 64:
-        _LAST.clear()
-    _LAST[(id(cfg), periods, compiled)] = (cfg, _RUNNERS[key])
-    return _RUNNERS[key]
+        if len(runners) > 64:
+            runners.clear()
+        runners[entry] = run
+    if len(last) > 64:
+        last.clear()
+    last[(id(cfg), periods, compiled)] = (cfg, runners[entry])
+    return runners[entry]
+
+
+def _runner(cfg, periods, compiled):
+    """The K-period run Function of ``cfg`` (built once per (cfg, K, compiled))."""
+    # the whole K-period loop is generated and compiled (a C loop calling the period function):
+    # about 25 % faster than CasADi's mapaccum calling a compiled period function K times
+    return cached_run(_RUNNERS, _LAST, cfg, periods, compiled, lambda: cfg._key(), "run_loop",
+                      lambda: outer_period_function(cfg).mapaccum("quadsym_run", periods, 1))
 
 
 def prepare_loop(cfg, periods, compiled=True):
