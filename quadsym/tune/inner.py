@@ -1,0 +1,264 @@
+"""Inner-loop models the tuner designs against: per axis, a linear system from the outer command to position.
+
+The outer law's command per axis is ``u = a / g`` with a = g (P e + D e_dot + I sigma)
+(``quadsym.laws.equations.pid_acceleration``): a perfect inner loop gives
+pos'' = g u. An :class:`InnerModel` holds, per axis, the state-space model
+``x' = A x + B u``, ``[pos, vel] = C x`` of what actually happens between u
+and the position, and the equivalent lag of its angle response (s):
+
+- :func:`builtin_inner`: the simulated inner loop (attitude PID, mixer, motors,
+  rigid body) linearised at hover with CasADi, each axis reduced to its
+  controllable and observable part;
+- :func:`lag_inner`: a first-order attitude lag tau (the ``attitude_lag`` the
+  certificate assumes; tau = 0 is the ideal inner loop);
+- :func:`inner_model`: ``None`` -> builtin, a number -> lag; an identified
+  model can be passed as an :class:`InnerModel` built from its own (A, B, C).
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from quadsym.common.errors import ParameterError
+from quadsym.design.params import AXES
+
+__all__ = ["AxisModel", "InnerModel", "builtin_inner", "lag_inner", "inner_model"]
+
+
+@dataclass(frozen=True)
+class AxisModel:
+    """One axis: x' = A x + B u (u = acceleration command / g), outputs position and velocity.
+
+    Parameters
+    ----------
+    a : numpy.ndarray, shape (n, n)
+        State matrix (1/s).
+    b : numpy.ndarray, shape (n, 1)
+        Input matrix (state units per second per unit of u).
+    c : numpy.ndarray, shape (2, n)
+        Output matrix: row 0 the position (m), row 1 the velocity (m/s).
+    lag : float
+        Equivalent lag of the angle (or thrust) response G(s) = s^2 H(s) / g, H the
+        position response: the time its unit-step response takes to reach
+        1 - 1/e (s), a first-order lag's time constant.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    lag: float
+
+    def frequency_response(self, s):
+        """Position per unit of u at the complex frequency ``s``.
+
+        Parameters
+        ----------
+        s : complex
+            Laplace variable (1/s).
+
+        Returns
+        -------
+        complex
+            C_pos (s I - A)^-1 B (m per unit of u).
+        """
+        n = self.a.shape[0]
+        return complex((self.c[0:1] @ np.linalg.solve(s * np.eye(n) - self.a, self.b))[0, 0])
+
+
+@dataclass(frozen=True)
+class InnerModel:
+    """The inner loop of every axis, as the tuner and the margins see it.
+
+    Parameters
+    ----------
+    name : str
+        What it is (``"builtin"``, ``"lag 0.05 s"``, an identified model's name).
+    axes : dict
+        ``"x"``, ``"y"``, ``"z"`` -> :class:`AxisModel`.
+    gravity : float
+        g (m/s^2) of the plant pos'' = g u.
+    """
+
+    name: str
+    axes: dict
+    gravity: float
+
+
+def _span(a, start, tol):
+    """Orthonormal basis of the Krylov space of ``a`` from the vectors ``start`` (Arnoldi, re-orthogonalised)."""
+    basis = []
+    for vec in start:
+        for _ in range(a.shape[0]):
+            raw = np.linalg.norm(vec)
+            for _ in range(2):
+                for q in basis:
+                    vec = vec - (q @ vec) * q
+            norm = np.linalg.norm(vec)
+            if raw == 0 or norm <= tol * raw or len(basis) == a.shape[0]:
+                break
+            basis.append(vec / norm)
+            vec = a @ basis[-1]
+    return np.array(basis).T
+
+
+def _reduce(a, b, c, tol=1e-9):
+    """The controllable, then observable, part of (A, B, C) (balanced, then orthogonal projections)."""
+    from scipy.linalg import matrix_balance
+
+    _, (scale, perm) = matrix_balance(a, separate=True, permute=False)
+    a = a * (1.0 / scale)[:, None] * scale[None, :]
+    b = b / scale[:, None]
+    c = c * scale[None, :]
+    v = _span(a, [b[:, 0]], tol)
+    a1, b1, c1 = v.T @ a @ v, v.T @ b, c @ v
+    w = _span(a1.T, list(c1), tol)
+    return w.T @ a1 @ w, w.T @ b1, c1 @ w
+
+
+def _lag_of(model_a, model_b, model_c, gravity):
+    """Time the acceleration response a/(g u) to a unit step of u takes to reach 1 - 1/e (s).
+
+    For a first-order lag this is its time constant; an attitude loop with
+    integral action has no low-frequency lag (-G'(0)/G(0) = 0), so the step
+    response's rise is what is compared with the outer loop's lag margin.
+    """
+    from scipy.linalg import expm
+
+    row = model_c[1:2] @ model_a / gravity
+    feedthrough = float((model_c[1:2] @ model_b)[0, 0]) / gravity
+    if feedthrough >= 1.0 - math.exp(-1.0):
+        return 0.0
+    n = model_a.shape[0]
+    # augmented [[A, B], [0, 0]] gives the state under a unit step exactly
+    aug = np.zeros((n + 1, n + 1))
+    aug[:n, :n], aug[:n, n:] = model_a, model_b
+    slow = max(1e-3, float(np.min(np.abs(np.linalg.eigvals(model_a))[np.abs(np.linalg.eigvals(model_a)) > 1e-6],
+                                  initial=1.0)))
+    horizon = 20.0 / slow
+    times = np.linspace(0.0, horizon, 4001)
+    step = expm(aug * (times[1] - times[0]))
+    state = np.zeros(n + 1)
+    state[n] = 1.0
+    previous = feedthrough
+    target = 1.0 - math.exp(-1.0)
+    for k in range(1, times.size):
+        state = step @ state
+        value = float((row @ state[:n])[0]) + feedthrough
+        if value >= target:
+            return float(times[k - 1] + (times[k] - times[k - 1]) * (target - previous) / (value - previous))
+        previous = value
+    return math.inf
+
+
+def builtin_inner(design, mixer="exact", motor_lag=True):
+    """The simulated inner loop of ``design``, linearised at hover, per axis.
+
+    Parameters
+    ----------
+    design : Design
+        Vehicle and attitude-loop design (the outer gains do not enter).
+    mixer : {"exact", "linear"}, optional
+        Mixer of the simulated loop. Default "exact".
+    motor_lag : bool, optional
+        Simulate the motors' lag. Default True.
+
+    Returns
+    -------
+    InnerModel
+        Per axis the reduced (A, B, C) from u = a/g to position and velocity,
+        and the equivalent lag (:class:`AxisModel`) of the angle (x: pitch,
+        y: roll) or thrust (z) response (s).
+    """
+    import casadi as ca
+
+    from quadsym.laws.backend import casadi_ops
+    from quadsym.laws import equations as eq
+    from quadsym.sim.closed_loop import LoopConfig, inner_law
+    from quadsym.sim.plant import plant_rhs
+
+    cfg = LoopConfig(design, "pid", mixer=mixer, motor_lag=motor_lag)
+    v = design.vehicle
+    lag = cfg.motor_lag and v.motor_time_constant > 0
+    n = 12 + (4 if lag else 0) + 3
+    xs = ca.SX.sym("x", n)
+    u = ca.SX.sym("u", 3)
+    body = xs[0:12]
+    omega = xs[12:16] if lag else None
+    att = xs[n - 3:n]
+    ops = casadi_ops()
+    phi_d, theta_d, mu_d, w_d_dot = eq.pid_attitude(ops, [v.gravity * u[k] for k in range(3)], 0, v.mass,
+                                                    v.gravity, "pid")
+    cmd = ca.vertcat(phi_d, theta_d, 0, mu_d, w_d_dot)
+    omega_cmd, att_rate = inner_law(cfg, ca.vertcat(body, omega if lag else ca.SX.zeros(4)), att, cmd)
+    actual = omega if lag else omega_cmd
+    parts = [plant_rhs(ops, body, actual, v)]
+    if lag:
+        parts.append((omega_cmd - omega) / v.motor_time_constant)
+    parts.append(att_rate)
+    f = ca.vertcat(*parts)
+    jac = ca.Function("quadsym_tune_inner", [xs, u], [ca.jacobian(f, xs), ca.jacobian(f, u)])
+    eq0 = np.zeros(n)
+    eq0[2] = 0.75
+    if lag:
+        eq0[12:16] = v.hover_rotor_speed
+    a_full, b_full = (np.array(m) for m in jac(eq0, np.zeros(3)))
+    axes = {}
+    for k, axis in enumerate(AXES):
+        c = np.zeros((2, n))
+        c[0, k], c[1, 3 + k] = 1.0, 1.0
+        a, b, cr = _reduce(a_full, b_full[:, k:k + 1], c)
+        angle_lag = _lag_of(a, b, cr, v.gravity)
+        axes[axis] = AxisModel(a, b, cr, angle_lag)
+    return InnerModel("builtin", axes, v.gravity)
+
+
+def lag_inner(gravity, tau):
+    """A first-order attitude lag tau on every axis (tau = 0: the ideal inner loop).
+
+    Parameters
+    ----------
+    gravity : float
+        g (m/s^2).
+    tau : float
+        The lag (s), >= 0.
+
+    Returns
+    -------
+    InnerModel
+        Per axis pos'' = g theta, theta' = (u - theta)/tau (or pos'' = g u).
+    """
+    if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not (math.isfinite(tau) and tau >= 0):
+        raise ParameterError("inner", tau, "None (the builtin inner loop) or a lag >= 0 (s)")
+    if tau > 0:
+        a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, gravity], [0.0, 0.0, -1.0 / tau]])
+        b = np.array([[0.0], [0.0], [1.0 / tau]])
+        c = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    else:
+        a = np.array([[0.0, 1.0], [0.0, 0.0]])
+        b = np.array([[0.0], [gravity]])
+        c = np.eye(2)
+    model = AxisModel(a, b, c, float(tau))
+    return InnerModel("ideal" if tau == 0 else f"lag {tau:g} s", {axis: model for axis in AXES}, gravity)
+
+
+def inner_model(design, inner=None):
+    """The inner model ``inner`` names: None -> :func:`builtin_inner`, a number -> :func:`lag_inner`.
+
+    Parameters
+    ----------
+    design : Design
+        The design (its vehicle and attitude loop).
+    inner : None, float or InnerModel, optional
+        None: the builtin simulated inner loop; a lag (s); or a model.
+
+    Returns
+    -------
+    InnerModel
+        The model.
+    """
+    if inner is None:
+        return builtin_inner(design)
+    if isinstance(inner, InnerModel):
+        return inner
+    return lag_inner(design.vehicle.gravity, inner)

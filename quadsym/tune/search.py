@@ -1,0 +1,490 @@
+"""``tune``: the best certified design, found by the NLP, validated by flights and by the certificate.
+
+1. Per axis group (x and y share a design, z is separate) :func:`quadsym.tune.nlp.solve_group`
+   maximises the objective under the smooth constraints.
+2. The candidate is validated: :func:`quadsym.tune.claims.claim_values` (every
+   constraint, the missions flown) and :func:`quadsym.verify.certificate.certify`.
+3. If it fails, each implicated group backs off along its search direction
+   (start -> optimum) by bisection on the step fraction alpha, keeping the largest
+   alpha that passes; a start that fails itself is replaced by the NLP's
+   optimum with wn shrunk. Every try is an :class:`Iteration`.
+4. The result is accepted only with a passing certificate and an objective at
+   least as good as the start's; otherwise the start is returned (and said so),
+   or :class:`NoFeasibleDesign` names the binding constraint.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from quadsym.common.errors import ParameterError
+
+from .claims import DEFAULT_MISSIONS, claim_values, outer_model
+from .constraints import CONSTRAINTS, check_values, constraint_limits
+
+__all__ = ["NoFeasibleDesign", "Iteration", "TuneResult", "tune", "OBJECTIVES", "GROUPS"]
+
+#: Objectives: the decay rate of the slowest pole (1/s, maximised) or the missions' mean RMS error (m, minimised).
+OBJECTIVES = ("decay", "tracking")
+
+#: How the axes share a design.
+GROUPS = {"xy+z": (("x", "y"), ("z",)), "xyz": (("x", "y", "z"),)}
+
+_MAX_ITERATIONS = 10
+
+
+class NoFeasibleDesign(Exception):
+    """No design satisfies the constraints (``quadsym tune`` exits 1).
+
+    Parameters
+    ----------
+    constraint : str
+        The binding constraint's name (:data:`quadsym.tune.constraints.CONSTRAINTS`).
+    message : str
+        What was tried, on one line.
+    """
+
+    def __init__(self, constraint, message):
+        self.constraint = constraint
+        super().__init__(message)
+
+
+@dataclass
+class Iteration:
+    """One validated try.
+
+    Parameters
+    ----------
+    number : int
+        1, 2, ...
+    action : str
+        What produced the design ("NLP optimum", "back off", ...).
+    alpha : dict
+        Group -> step fraction from the start (1 = the NLP optimum).
+    design : dict
+        Group -> (wn rad/s, zeta, lambda 1/s).
+    failed : list of str
+        Constraints (or "certificate") that failed; empty if it passed.
+    objective : float
+        The objective's value (1/s or m).
+    """
+
+    number: int
+    action: str
+    alpha: dict
+    design: dict
+    failed: list
+    objective: float
+
+    def to_dict(self):
+        """Plain-JSON view.
+
+        Returns
+        -------
+        dict
+            The fields (units as the attributes).
+        """
+        return {"number": self.number, "action": self.action, "alpha": self.alpha,
+                "design": {g: list(v) for g, v in self.design.items()}, "failed": self.failed,
+                "objective": self.objective}
+
+
+@dataclass
+class TuneResult:
+    """What :func:`tune` found.
+
+    Parameters
+    ----------
+    start, tuned : Design
+        The starting and the accepted design.
+    objective : str
+        ``"decay"`` or ``"tracking"``.
+    rate : float
+        Controller rate (Hz).
+    attitude_lag : float
+        The certificate's attitude lag (s).
+    inner : str
+        The inner model's name.
+    limits : dict
+        Constraint name -> bound.
+    start_claims, tuned_claims : dict
+        :func:`quadsym.tune.claims.claim_values` of both.
+    start_checks, tuned_checks : list of dict
+        :func:`quadsym.tune.constraints.check_values` of both.
+    certificate : Certificate
+        The tuned design's certificate.
+    start_certificate : Certificate
+        The start's (for the comparison of margins).
+    iterations : list of Iteration
+        Every validated try.
+    nlp : dict
+        Group -> :class:`quadsym.tune.nlp.NlpResult` of the optimum.
+    tradeoff : list of dict
+        Objective vs wn per group, each point with its active constraint.
+    binding : dict
+        Group -> the constraint that stops the objective there.
+    improved : bool
+        The tuned design differs from the start and is at least as good.
+    note : str
+        How the result was reached, one line.
+    """
+
+    start: object
+    tuned: object
+    objective: str
+    rate: float
+    attitude_lag: float
+    inner: str
+    limits: dict
+    start_claims: dict
+    tuned_claims: dict
+    start_checks: list
+    tuned_checks: list
+    certificate: object
+    start_certificate: object
+    iterations: list
+    nlp: dict
+    tradeoff: list = field(default_factory=list)
+    binding: dict = field(default_factory=dict)
+    improved: bool = True
+    note: str = ""
+
+    def objective_value(self, which="tuned"):
+        """The objective of the tuned (or start) design.
+
+        Parameters
+        ----------
+        which : {"tuned", "start"}
+            Which design.
+
+        Returns
+        -------
+        float
+            Decay rate (1/s) or the missions' mean RMS error (m).
+        """
+        claims = self.tuned_claims if which == "tuned" else self.start_claims
+        return claims["values"]["decay" if self.objective == "decay" else "tracking"]
+
+
+def _group_values(design, group):
+    ax = design.axes[group[0]]
+    return (ax.natural_frequency, ax.damping_ratio, ax.lam)
+
+
+def _with_groups(design, values):
+    wn, zeta, lam = ([None] * 3 for _ in range(3))
+    for group, (w, z, l) in values.items():
+        for axis in group:
+            k = "xyz".index(axis)
+            wn[k], zeta[k], lam[k] = w, z, l
+    for k, axis in enumerate("xyz"):
+        if wn[k] is None:
+            ax = design.axes[axis]
+            wn[k], zeta[k], lam[k] = ax.natural_frequency, ax.damping_ratio, ax.lam
+    return design.with_overrides(wn=wn, zeta=zeta, lam=lam)
+
+
+def _objective(claims, objective):
+    return claims["values"]["decay" if objective == "decay" else "tracking"]
+
+
+def _better_or_equal(new, old, objective):
+    return new >= old * (1 - 1e-9) if objective == "decay" else new <= old * (1 + 1e-9)
+
+
+def _implicated(checks, claims, groups):
+    """Groups whose axes a failed constraint concerns."""
+    out = set()
+    for row in checks:
+        if row["passed"]:
+            continue
+        name = row["name"]
+        if name == "tilt":
+            out |= {g for g in groups if "x" in g or "y" in g}
+        elif name == "thrust":
+            out |= {g for g in groups if "z" in g}
+        else:
+            bound, rel = row["bound"], CONSTRAINTS[name].relation
+            for g in groups:
+                for axis in g:
+                    value = claims["axes"][axis].get(name)
+                    if value is None and name == "decay_margin":
+                        value = min(claims["axes"][axis]["decay"], claims["axes"][axis]["decay_sampled"])
+                    if value is not None and not (value <= bound if rel == "<=" else value >= bound):
+                        out.add(g)
+    return out or set(groups)
+
+
+def _diagnose(problems, design, rate, limits, objective, start, missions, fix, bounds, group):
+    """The constraint whose removal makes the group's NLP feasible (or the most violated one)."""
+    from .nlp import NLP_CONSTRAINTS, solve_group
+
+    v = design.vehicle
+    first = solve_group(problems, v.mass, v.gravity, rate, limits, objective, start, missions, fix, bounds)
+    for name in NLP_CONSTRAINTS:
+        if name not in limits:
+            continue
+        relaxed = {k: b for k, b in limits.items() if k != name}
+        if solve_group(problems, v.mass, v.gravity, rate, relaxed, objective, start, missions, fix, bounds).success:
+            return name
+    slacks = first.slacks
+    return min(slacks, key=slacks.get) if slacks else "decay_margin"
+
+
+def _describe(name, limits):
+    c = CONSTRAINTS[name]
+    return f"{name} {c.relation} {limits[name]:g}{' ' + c.unit if c.unit else ''} ({c.meaning})"
+
+
+def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, missions=DEFAULT_MISSIONS,
+         groups="xy+z", fly_certificate=False, sweep_points=7, fix=None, bounds=None):
+    """Find the design that optimises ``objective`` under the constraints, certificate passing.
+
+    Parameters
+    ----------
+    design : Design
+        The starting design (its vehicle and attitude loop are kept).
+    rate : float
+        Controller rate (Hz).
+    objective : {"decay", "tracking"}
+        ``decay``: maximise the slowest designed pole's decay rate in the
+        complete loop (1/s); ``tracking``: minimise the missions' mean RMS
+        error (m), through the linear model's error on their sinusoids.
+    constraints : dict, optional
+        Constraint name -> bound, over the defaults of
+        :data:`quadsym.tune.constraints.CONSTRAINTS`.
+    inner : None, float or InnerModel, optional
+        None: the builtin inner loop; a number: an attitude lag (s) the
+        outer-loop claims and the certificate assume; an identified
+        :class:`~quadsym.tune.inner.InnerModel` for the complete-loop constraints.
+    missions : sequence of str
+        Missions flown for the flight constraints and the tracking objective.
+    groups : {"xy+z", "xyz"}
+        x and y share a design and z has its own, or one design for all.
+    fly_certificate : bool
+        Fly the certificate's scenarios too (``certify(fly=True)``).
+    sweep_points : int
+        Points per group of the trade-off (objective vs wn); 0 for none.
+    fix : dict, optional
+        Passed to :func:`quadsym.tune.nlp.solve_group` (``{"lam": "default"}``).
+    bounds : dict, optional
+        Passed to :func:`quadsym.tune.nlp.solve_group`.
+
+    Returns
+    -------
+    TuneResult
+        The tuned design, both designs' claims, the certificate, the iterations
+        and the trade-off.
+
+    Raises
+    ------
+    ParameterError
+        A bad objective, groups, rate, constraint or mission.
+    NoFeasibleDesign
+        No design satisfies the constraints; names the binding one.
+    """
+    from quadsym.common.checks import positive
+    from quadsym.design.params import Design
+    from quadsym.sim.trajectories import SCENARIOS
+    from quadsym.verify.certificate import certify
+
+    from .inner import InnerModel, builtin_inner
+    from .nlp import AxisProblem, solve_group
+
+    if not isinstance(design, Design):
+        raise ParameterError("design", design, "a quadsym.Design")
+    rate = positive("rate", rate, "Hz")
+    if objective not in OBJECTIVES:
+        raise ParameterError("objective", objective, "'decay' or 'tracking'")
+    if groups not in GROUPS:
+        raise ParameterError("groups", groups, "'xy+z' or 'xyz'")
+    missions = tuple(missions)
+    for mission in missions:
+        if mission not in SCENARIOS or mission == "hover":
+            raise ParameterError("missions", mission, f"scenarios of {', '.join(s for s in SCENARIOS if s != 'hover')}")
+    limits = constraint_limits(constraints)
+    complete = inner if isinstance(inner, InnerModel) else builtin_inner(design)
+    outer, attitude_lag = outer_model(design, inner)
+    models = (complete, outer)
+    group_list = GROUPS[groups]
+    v = design.vehicle
+
+    from quadsym.verify.certificate import TILT_SCENARIOS
+
+    extra = TILT_SCENARIOS if fly_certificate else ()
+
+    def evaluate(candidate):
+        claims = claim_values(candidate, rate, inner, missions, True, models, extra)
+        return claims, check_values(claims["values"], limits)
+
+    start_claims, start_checks = evaluate(design)
+    start_ok = all(r["passed"] for r in start_checks)
+    start_cert = certify(design, rate=rate, attitude_lag=attitude_lag, fly=fly_certificate)
+    start_ok = start_ok and start_cert.passed
+    problems = {g: [AxisProblem(a, complete.axes[a], outer.axes[a], max(complete.axes[a].lag, outer.axes[a].lag))
+                    for a in g] for g in group_list}
+    nlp_limits = {k: limits[k] for k in ("decay_margin", "loop_tolerance", "sampled_loop_tolerance",
+                                         "sampled_tolerance", "lag_ratio", "phase_margin")}
+    start_values = {g: _group_values(design, g) for g in group_list}
+    optimum = {}
+    for g in group_list:
+        res = solve_group(problems[g], v.mass, v.gravity, rate, nlp_limits, objective, start_values[g], missions,
+                          fix, bounds)
+        if not res.success:
+            name = _diagnose(problems[g], design, rate, nlp_limits, objective, start_values[g], missions, fix,
+                             bounds, g)
+            raise NoFeasibleDesign(name, f"no design of axes {''.join(g)} satisfies {_describe(name, limits)} "
+                                         f"with the other constraints (IPOPT: {res.status})")
+        optimum[g] = res
+
+    iterations = []
+
+    def attempt(values, action, alpha):
+        candidate = _with_groups(design, values)
+        claims, checks = evaluate(candidate)
+        failed = [r["name"] for r in checks if not r["passed"]]
+        iterations.append(Iteration(len(iterations) + 1, action, {"".join(g): a for g, a in alpha.items()},
+                                    {"".join(g): tuple(val) for g, val in values.items()}, failed,
+                                    _objective(claims, objective)))
+        return candidate, claims, checks, failed
+
+    optimum_values = {g: (optimum[g].wn, optimum[g].zeta, optimum[g].lam) for g in group_list}
+    anchor = dict(start_values) if start_ok else None
+    target = dict(optimum_values)
+    shrink = 1.0
+    while anchor is None:
+        # the start fails: shrink wn of the NLP until a design passes, then use it as the anchor
+        candidate, claims, checks, failed = attempt(
+            target, "NLP optimum" if shrink == 1.0 else f"NLP with wn <= {shrink:.3g} x optimum",
+            {g: 1.0 for g in group_list})
+        if not failed:
+            anchor = dict(target)
+            break
+        if len(iterations) >= _MAX_ITERATIONS:
+            name = next((f for f in failed if f in CONSTRAINTS), failed[0])
+            raise NoFeasibleDesign(name, f"no design found that satisfies {_describe(name, limits)} (the start "
+                                         f"fails it too, and so did {len(iterations)} designs of smaller wn)")
+        shrink *= 0.8
+        for g in _implicated(checks, claims, group_list):
+            box = dict(bounds or {})
+            box["wn"] = (box.get("wn", (0.05, 40.0))[0], max(0.06, shrink * optimum[g].wn))
+            res = solve_group(problems[g], v.mass, v.gravity, rate, nlp_limits, objective, start_values[g],
+                              missions, fix, box)
+            if res.success:
+                target[g] = (res.wn, res.zeta, res.lam)
+
+    def bisect(ceiling):
+        """Largest alpha per group (<= ceiling) whose design passes every constraint, by bisection."""
+        lo = {g: 0.0 for g in group_list}
+        hi = dict(ceiling)
+        alpha = dict(ceiling)
+        best = None
+        for _ in range(_MAX_ITERATIONS):
+            values = {g: tuple(a + alpha[g] * (t - a) for a, t in zip(anchor[g], optimum_values[g]))
+                      for g in group_list}
+            action = "NLP optimum" if all(a == 1.0 for a in alpha.values()) else "back off"
+            candidate, claims, checks, failed = attempt(values, action, alpha)
+            if not failed:
+                best = (candidate, claims, checks, dict(alpha))
+                lo = dict(alpha)
+                open_groups = [g for g in group_list if hi[g] - lo[g] > 0.02]
+                if not open_groups:
+                    break
+                for g in open_groups:
+                    alpha[g] = 0.5 * (lo[g] + hi[g])
+            else:
+                for g in _implicated(checks, claims, group_list):
+                    hi[g] = alpha[g]
+                    alpha[g] = 0.5 * (lo[g] + hi[g])
+                if all(hi[g] - lo[g] <= 0.02 for g in group_list):
+                    if best is not None:
+                        break
+                    alpha = dict(lo)
+        return best
+
+    best, cert = None, None
+    ceiling = {g: 1.0 for g in group_list}
+    if anchor == optimum_values:
+        best = (candidate, claims, checks, dict(ceiling))
+    for _ in range(3):
+        best = best or bisect(ceiling)
+        if best is None:
+            break
+        cert = certify(best[0], rate=rate, attitude_lag=attitude_lag, fly=fly_certificate)
+        if cert.passed:
+            break
+        iterations.append(Iteration(len(iterations) + 1, "certificate", {"".join(g): a for g, a in best[3].items()},
+                                    {"".join(g): _group_values(best[0], g) for g in group_list}, ["certificate"],
+                                    _objective(best[1], objective)))
+        ceiling = {g: 0.9 * a for g, a in best[3].items()}
+        best = None
+    if best is None or not cert.passed:
+        if not start_ok:
+            failed = [c.name for c in (cert.claims if cert else []) if not c.passed]
+            raise NoFeasibleDesign("certificate", "no design found whose certificate passes"
+                                   + (f" (failing: {failed[0]})" if failed else ""))
+        candidate, claims, checks, cert = design, start_claims, start_checks, start_cert
+        alpha_used = {g: 0.0 for g in group_list}
+    else:
+        candidate, claims, checks, alpha_used = best
+    improved = candidate != design
+    note = "accepted: " + ", ".join(f"{''.join(g)} at alpha {alpha_used[g]:.3g} of the way to the NLP optimum"
+                                    for g in group_list) + f" ({len(iterations)} designs validated)"
+    if start_ok and not _better_or_equal(_objective(claims, objective), _objective(start_claims, objective),
+                                         objective):
+        candidate, claims, checks, cert = design, start_claims, start_checks, start_cert
+        improved = False
+        note = "no certified design better than the start was found: the start is returned"
+    binding = {}
+    fails = [f for it in iterations for f in it.failed]
+    for g in group_list:
+        if alpha_used.get(g, 0.0) >= 1.0 - 1e-9:
+            binding["".join(g)] = optimum[g].active or "bounds of wn, zeta, lambda"
+        else:
+            binding["".join(g)] = next((f for f in fails if f in ("tilt", "thrust") and _touches(f, g)), None) or \
+                next((f for f in fails), optimum[g].active or "none")
+    tradeoff = []
+    if sweep_points:
+        tradeoff = _tradeoff(design, candidate, problems, group_list, rate, nlp_limits, limits, objective, missions,
+                             fix, bounds, optimum, sweep_points, inner, models, extra)
+    return TuneResult(design, candidate, objective, rate, attitude_lag, complete.name, limits, start_claims, claims,
+                      start_checks, checks, cert, start_cert, iterations, {"".join(g): r for g, r in optimum.items()},
+                      tradeoff, binding, improved, note)
+
+
+def _touches(name, group):
+    return ("x" in group or "y" in group) if name == "tilt" else "z" in group
+
+
+def _tradeoff(design, tuned, problems, group_list, rate, nlp_limits, limits, objective, missions, fix, bounds,
+              optimum, points, inner, models, extra=()):
+    """Objective vs wn per group (the other groups at the tuned design), each point's active constraint."""
+    from .nlp import solve_group
+
+    v = design.vehicle
+    rows = []
+    for g in group_list:
+        w_start = design.axes[g[0]].natural_frequency
+        w_opt = optimum[g].wn
+        grid = np.linspace(0.6 * min(w_start, w_opt), 1.3 * max(w_start, w_opt), points)
+        for w in grid:
+            fixed = dict(fix or {})
+            fixed["wn"] = float(w)
+            res = solve_group(problems[g], v.mass, v.gravity, rate, nlp_limits, objective,
+                              (float(w), *(_group_values(tuned, g)[1:])), missions, fixed, bounds)
+            row = {"group": "".join(g), "wn": float(w), "zeta": res.zeta, "lam": res.lam, "nlp_feasible": res.success}
+            if res.success:
+                values = {gg: _group_values(tuned, gg) for gg in group_list}
+                values[g] = (float(w), res.zeta, res.lam)
+                claims = claim_values(_with_groups(design, values), rate, inner, missions, True, models, extra)
+                checks = check_values(claims["values"], limits)
+                failed = [r["name"] for r in checks if not r["passed"]]
+                row.update(objective=_objective(claims, objective), decay=claims["values"]["decay"],
+                           tracking=claims["values"].get("tracking"), failed=failed,
+                           active=(failed[0] + " (violated)") if failed else (res.active or "none"))
+            else:
+                row.update(objective=None, decay=None, tracking=None, failed=[], active="infeasible: " + (
+                    min(res.slacks, key=res.slacks.get) if res.slacks else "?"))
+            rows.append(row)
+    return rows
