@@ -5,14 +5,14 @@ Bad input of any kind exits with code 2 and one line on stderr; no traceback.
 
 import sys
 
-from quadsym.cli import export_c, gains, identify, simulate, verify
+from quadsym.cli import export_c, gains, identify, simulate, tune, verify
 from quadsym.common.errors import QuadsymError
 from quadsym.common.parsing import CommandParser
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: The subcommands, in the order of the flow.
-COMMANDS = tuple(module.COMMAND for module in (identify, gains, simulate, verify, export_c))
+COMMANDS = tuple(module.COMMAND for module in (identify, gains, simulate, verify, tune, export_c))
 
 
 def build_parser():

@@ -3,7 +3,9 @@
 The linear values come from each axis' loop closed around the inner model
 (:mod:`quadsym.tune.loops`): with the builtin model these are the poles of the
 complete loop of ``quadsym.verify.full_loop`` (the axes decouple at hover), with
-an identified model they are that model's. The flight values come from
+an identified model they are that model's. The sampled complete loop of the
+builtin model is verify's own (``sampled_loop_poles``: the inner loop at its
+500 Hz, which the continuous model only approximates, to about 0.1 %). The flight values come from
 :func:`quadsym.missions.mission.simulate` on the chosen missions.
 """
 
@@ -141,6 +143,16 @@ def claim_values(design, rate=100.0, inner=None, missions=DEFAULT_MISSIONS, fly=
     for name, worst in (("loop_tolerance", max), ("sampled_loop_tolerance", max), ("sampled_tolerance", max),
                         ("lag_ratio", min), ("phase_margin", min), ("overshoot", max)):
         values[name] = worst(a[name] for a in axes.values())
+    if complete.name == "builtin":
+        # the sampled complete loop as simulated (inner loop at 500 Hz, not continuous): verify's own Jacobian
+        from quadsym.sim.closed_loop import LoopConfig
+        from quadsym.verify.full_loop import sampled_loop_poles
+
+        sampled = sampled_loop_poles(LoopConfig(design, "pid", rate=rate))
+        alive = np.abs(sampled.poles) > 1e-12
+        values["sampled_loop_tolerance"] = sampled.max_deviation
+        values["decay_margin"] = min(values["decay_margin"],
+                                     float(-np.max(np.log(np.abs(sampled.poles[alive]))) * rate))
     flights = {}
     if fly:
         from quadsym.missions.mission import simulate

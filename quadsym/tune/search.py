@@ -43,10 +43,13 @@ class NoFeasibleDesign(Exception):
         The binding constraint's name (:data:`quadsym.tune.constraints.CONSTRAINTS`).
     message : str
         What was tried, on one line.
+    iterations : list of Iteration, optional
+        The designs validated before giving up.
     """
 
-    def __init__(self, constraint, message):
+    def __init__(self, constraint, message, iterations=()):
         self.constraint = constraint
+        self.iterations = list(iterations)
         super().__init__(message)
 
 
@@ -182,7 +185,9 @@ def _with_groups(design, values):
         if wn[k] is None:
             ax = design.axes[axis]
             wn[k], zeta[k], lam[k] = ax.natural_frequency, ax.damping_ratio, ax.lam
-    return design.with_overrides(wn=wn, zeta=zeta, lam=lam)
+    from dataclasses import replace
+
+    return replace(design.with_overrides(wn=wn, zeta=zeta, lam=lam), name=f"{design.name}-tuned")
 
 
 def _objective(claims, objective):
@@ -350,40 +355,34 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         return candidate, claims, checks, failed
 
     optimum_values = {g: (optimum[g].wn, optimum[g].zeta, optimum[g].lam) for g in group_list}
-    anchor = dict(start_values) if start_ok else None
-    target = dict(optimum_values)
-    shrink = 1.0
-    while anchor is None:
-        # the start fails: shrink wn of the NLP until a design passes, then use it as the anchor
-        candidate, claims, checks, failed = attempt(
-            target, "NLP optimum" if shrink == 1.0 else f"NLP with wn <= {shrink:.3g} x optimum",
-            {g: 1.0 for g in group_list})
-        if not failed:
-            anchor = dict(target)
-            break
-        if len(iterations) >= _MAX_ITERATIONS:
-            name = next((f for f in failed if f in CONSTRAINTS), failed[0])
-            raise NoFeasibleDesign(name, f"no design found that satisfies {_describe(name, limits)} (the start "
-                                         f"fails it too, and so did {len(iterations)} designs of smaller wn)")
-        shrink *= 0.8
-        for g in _implicated(checks, claims, group_list):
-            box = dict(bounds or {})
-            box["wn"] = (box.get("wn", (0.05, 40.0))[0], max(0.06, shrink * optimum[g].wn))
-            res = solve_group(problems[g], v.mass, v.gravity, rate, nlp_limits, objective, start_values[g],
-                              missions, fix, box)
-            if res.success:
-                target[g] = (res.wn, res.zeta, res.lam)
+    implicated_by = {}          # group -> constraints that made it back off
 
-    def bisect(ceiling):
-        """Largest alpha per group (<= ceiling) whose design passes every constraint, by bisection."""
+    def note_failures(checks, claims, failed):
+        for g in (_implicated(checks, claims, group_list) if failed and failed[0] in CONSTRAINTS else group_list):
+            implicated_by.setdefault(g, []).extend(failed)
+        return _implicated(checks, claims, group_list) if failed and failed[0] in CONSTRAINTS else set(group_list)
+
+    def capped(g, factor):
+        """The group's NLP optimum with wn <= factor x the unconstrained optimum's."""
+        box = dict(bounds or {})
+        box["wn"] = (box.get("wn", (0.05, 40.0))[0], max(0.06, factor * optimum[g].wn))
+        res = solve_group(problems[g], v.mass, v.gravity, rate, nlp_limits, objective, start_values[g], missions,
+                          fix, box)
+        return (res.wn, res.zeta, res.lam) if res.success else None
+
+    def bisect(ceiling, known):
+        """Largest alpha per group (<= ceiling) of start -> optimum whose design passes, by bisection.
+
+        ``known`` is the start's evaluation (alpha 0, which passes).
+        """
         lo = {g: 0.0 for g in group_list}
         hi = dict(ceiling)
         alpha = dict(ceiling)
-        best = None
+        best = known
         for _ in range(_MAX_ITERATIONS):
-            values = {g: tuple(a + alpha[g] * (t - a) for a, t in zip(anchor[g], optimum_values[g]))
+            values = {g: tuple(a + alpha[g] * (t - a) for a, t in zip(start_values[g], optimum_values[g]))
                       for g in group_list}
-            action = "NLP optimum" if all(a == 1.0 for a in alpha.values()) else "back off"
+            action = "NLP optimum" if all(a == 1.0 for a in alpha.values()) else "back off along the search direction"
             candidate, claims, checks, failed = attempt(values, action, alpha)
             if not failed:
                 best = (candidate, claims, checks, dict(alpha))
@@ -394,56 +393,96 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
                 for g in open_groups:
                     alpha[g] = 0.5 * (lo[g] + hi[g])
             else:
-                for g in _implicated(checks, claims, group_list):
+                for g in note_failures(checks, claims, failed):
                     hi[g] = alpha[g]
                     alpha[g] = 0.5 * (lo[g] + hi[g])
                 if all(hi[g] - lo[g] <= 0.02 for g in group_list):
-                    if best is not None:
-                        break
-                    alpha = dict(lo)
+                    break
         return best
+
+    def shrink():
+        """The start fails: the NLP with wn capped, the cap bisected between a failing and a passing one."""
+        factor, passing, failing, bad, best = 1.0, None, 1.0, set(), None
+        target = dict(optimum_values)
+        steps = 0
+        while True:
+            label = "NLP optimum" if factor == 1.0 else f"NLP with wn <= {factor:.3g} x optimum (shrink)"
+            candidate, claims, checks, failed = attempt(target, label, {g: factor if g in bad else 1.0
+                                                                        for g in group_list})
+            if not failed:
+                passing, best = factor, (candidate, claims, checks, {g: factor if g in bad else 1.0
+                                                                     for g in group_list})
+            else:
+                failing = factor
+                bad |= note_failures(checks, claims, failed)
+            steps += 1
+            if passing is None:
+                if steps >= _MAX_ITERATIONS:
+                    name = next((f for f in failed if f in CONSTRAINTS), failed[0])
+                    raise NoFeasibleDesign(name, f"no design found that satisfies {_describe(name, limits)} (the "
+                                                 f"start fails it too, and so did {steps} designs of smaller wn)",
+                                           iterations)
+                factor *= 0.8
+            elif failing - passing <= 0.02 * failing or steps >= _MAX_ITERATIONS + 4:
+                return best
+            else:
+                factor = 0.5 * (passing + failing)
+            for g in bad:
+                target[g] = capped(g, factor) or target[g]
 
     best, cert = None, None
     ceiling = {g: 1.0 for g in group_list}
-    if anchor == optimum_values:
-        best = (candidate, claims, checks, dict(ceiling))
+    start_eval = (design, start_claims, start_checks, {g: 0.0 for g in group_list})
     for _ in range(3):
-        best = best or bisect(ceiling)
         if best is None:
-            break
-        cert = certify(best[0], rate=rate, attitude_lag=attitude_lag, fly=fly_certificate)
+            best = bisect(ceiling, start_eval) if start_ok else shrink()
+        cert = start_cert if best[0] is design else certify(best[0], rate=rate, attitude_lag=attitude_lag,
+                                                             fly=fly_certificate)
         if cert.passed:
             break
+        failing = [c.name for c in cert.claims if not c.passed]
         iterations.append(Iteration(len(iterations) + 1, "certificate", {"".join(g): a for g, a in best[3].items()},
-                                    {"".join(g): _group_values(best[0], g) for g in group_list}, ["certificate"],
-                                    _objective(best[1], objective)))
+                                    {"".join(g): _group_values(best[0], g) for g in group_list},
+                                    [f"certificate: {failing[0]}"], _objective(best[1], objective)))
+        for g in group_list:
+            implicated_by.setdefault(g, []).append("certificate: " + failing[0])
+        if not start_ok:
+            break
         ceiling = {g: 0.9 * a for g, a in best[3].items()}
         best = None
-    if best is None or not cert.passed:
+    if not cert.passed:
         if not start_ok:
-            failed = [c.name for c in (cert.claims if cert else []) if not c.passed]
-            raise NoFeasibleDesign("certificate", "no design found whose certificate passes"
-                                   + (f" (failing: {failed[0]})" if failed else ""))
+            failed = [c.name for c in cert.claims if not c.passed]
+            raise NoFeasibleDesign("certificate", f"no design found whose certificate passes (failing: {failed[0]})",
+                                   iterations)
         candidate, claims, checks, cert = design, start_claims, start_checks, start_cert
         alpha_used = {g: 0.0 for g in group_list}
     else:
         candidate, claims, checks, alpha_used = best
-    improved = candidate != design
-    note = "accepted: " + ", ".join(f"{''.join(g)} at alpha {alpha_used[g]:.3g} of the way to the NLP optimum"
-                                    for g in group_list) + f" ({len(iterations)} designs validated)"
+    improved = candidate is not design
+    if start_ok:
+        note = "accepted: " + ", ".join(f"{''.join(g)} at alpha {alpha_used[g]:.3g} of the way from the start to "
+                                        f"the NLP optimum" for g in group_list)
+    else:
+        note = "the start fails; accepted: " + ", ".join(
+            f"{''.join(g)} the NLP optimum with wn <= {alpha_used[g]:.3g} x the unconstrained one's"
+            for g in group_list)
+    note += f" ({len(iterations)} designs validated)"
+    if not improved:
+        note = "the start is returned: no design closer to the NLP optimum passed"
     if start_ok and not _better_or_equal(_objective(claims, objective), _objective(start_claims, objective),
                                          objective):
         candidate, claims, checks, cert = design, start_claims, start_checks, start_cert
         improved = False
         note = "no certified design better than the start was found: the start is returned"
     binding = {}
-    fails = [f for it in iterations for f in it.failed]
     for g in group_list:
-        if alpha_used.get(g, 0.0) >= 1.0 - 1e-9:
-            binding["".join(g)] = optimum[g].active or "bounds of wn, zeta, lambda"
+        name = "".join(g)
+        if alpha_used.get(g, 0.0) >= 1.0 - 1e-9 and g not in implicated_by:
+            binding[name] = optimum[g].active or "bounds of wn, zeta, lambda"
         else:
-            binding["".join(g)] = next((f for f in fails if f in ("tilt", "thrust") and _touches(f, g)), None) or \
-                next((f for f in fails), optimum[g].active or "none")
+            causes = implicated_by.get(g, [])
+            binding[name] = causes[-1] if causes else (optimum[g].active or "none")
     tradeoff = []
     if sweep_points:
         tradeoff = _tradeoff(design, candidate, problems, group_list, rate, nlp_limits, limits, objective, missions,
@@ -451,10 +490,6 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
     return TuneResult(design, candidate, objective, rate, attitude_lag, complete.name, limits, start_claims, claims,
                       start_checks, checks, cert, start_cert, iterations, {"".join(g): r for g, r in optimum.items()},
                       tradeoff, binding, improved, note)
-
-
-def _touches(name, group):
-    return ("x" in group or "y" in group) if name == "tilt" else "z" in group
 
 
 def _tradeoff(design, tuned, problems, group_list, rate, nlp_limits, limits, objective, missions, fix, bounds,

@@ -1,0 +1,186 @@
+"""`quadsym tune` (issue #14): the best certified design, checked against the certificate, a grid and flights."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from quadsym import design_gains, preset
+from quadsym.cli.main import main
+from quadsym.common.errors import ParameterError
+from quadsym.design.design_file import load_design
+from quadsym.design.gains import designed_roots
+from quadsym.sim.closed_loop import LoopConfig
+from quadsym.tune import claim_values, parse_constraints, tune
+from quadsym.tune.claims import lag_margin
+from quadsym.tune.constraints import CONSTRAINTS, check_values, constraint_limits
+from quadsym.tune.inner import builtin_inner, lag_inner
+from quadsym.tune.loops import loop_poles, phase_margin, pole_deviation
+from quadsym.tune.nlp import AxisProblem, solve_group
+from quadsym.tune.outputs import TUNE_FILES, design_toml, write_tune
+from quadsym.tune.search import NoFeasibleDesign
+from quadsym.verify.certificate import certify
+from quadsym.verify.full_loop import full_loop_poles, sampled_loop_poles
+from quadsym.verify.margins import attitude_lag_margin, pole_deviation as verify_deviation, sampled_axis_poles
+
+G = 9.80665
+
+
+# --- the pieces ---------------------------------------------------------------------------------------------
+def test_constraint_names_and_values_are_checked():
+    assert parse_constraints(["tilt=0.4", "phase_margin = 45"]) == {"tilt": 0.4, "phase_margin": 45.0}
+    with pytest.raises(ParameterError, match="one of decay_margin, loop_tolerance"):
+        parse_constraints(["bogus=1"])
+    with pytest.raises(ParameterError, match="NAME=VALUE"):
+        parse_constraints(["tilt"])
+    with pytest.raises(ParameterError, match="--constraint tilt"):
+        parse_constraints(["tilt=2"])
+    with pytest.raises(ParameterError, match="--constraint loop_tolerance"):
+        parse_constraints(["loop_tolerance=-0.1"])
+    assert set(constraint_limits()) == set(CONSTRAINTS)
+
+
+def test_bad_cli_input_exits_2_on_one_line(capsys):
+    assert main(["tune", "--constraint", "bogus=1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bogus" in err[0] and "phase_margin" in err[0] and "tilt" in err[0]
+    assert main(["tune", "--rate", "300"]) == 2
+    assert "--rate" in capsys.readouterr().err
+    assert main(["tune", "--missions", "moon"]) == 2
+    assert "moon" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["crazyflie", "ardrone2"])
+def test_builtin_inner_model_is_the_complete_loop(name):
+    """Each axis closed around the reduced builtin model has the complete loop's designed poles (the axes decouple)."""
+    design = preset(name)
+    model = builtin_inner(design)
+    gains = design_gains(design)
+    cont, samp = [], []
+    for axis, g in gains.axes.items():
+        designed = designed_roots(g.natural_frequency, g.damping_ratio, g.lam)
+        cont.append(pole_deviation(loop_poles(model.axes[axis], g.p, g.i, g.d), designed))
+        samp.append(pole_deviation(loop_poles(model.axes[axis], g.p, g.i, g.d, 100.0), designed, 100.0))
+    cfg = LoopConfig(design, "pid", rate=100.0)
+    assert max(cont) == pytest.approx(full_loop_poles(cfg).max_deviation, rel=1e-6)
+    # the simulated inner loop runs at 500 Hz, the model is continuous: equal to about 0.1 %
+    assert max(samp) == pytest.approx(sampled_loop_poles(cfg).max_deviation, rel=5e-3)
+    # the ideal model's sampled loop is verify's sampled outer loop
+    ideal = lag_inner(G, 0.0)
+    g = gains.x
+    designed = designed_roots(g.natural_frequency, g.damping_ratio, g.lam)
+    assert pole_deviation(loop_poles(ideal.axes["x"], g.p, g.i, g.d, 100.0), designed, 100.0) == pytest.approx(
+        verify_deviation(sampled_axis_poles(G, g.p, g.i, g.d, 100.0), designed, 100.0), rel=1e-9)
+    # the lag margin's closed form is verify's bisection; the z axis' inner lag is the motors'
+    assert lag_margin(G, g.p, g.i, g.d) == pytest.approx(attitude_lag_margin(G, g.p, g.i, g.d), rel=1e-9)
+    assert model.axes["z"].lag == pytest.approx(design.vehicle.motor_time_constant, rel=1e-3)
+
+
+def test_phase_margin_of_the_ideal_loop_is_the_outer_loop_formula():
+    """With H = g/s^2 the loop is g (D s^2 + P s + I)/s^3: its phase at crossover gives the margin."""
+    g = design_gains(preset("ardrone2")).x
+    pm, wc = phase_margin(lag_inner(G, 0.0).axes["x"], g.p, g.i, g.d)
+    s = 1j * wc
+    loop = G * (g.d * s**2 + g.p * s + g.i) / s**3
+    assert abs(loop) == pytest.approx(1.0, rel=1e-6)
+    assert pm == pytest.approx(180.0 + math.degrees(np.angle(loop)), abs=1e-6)
+
+
+def test_nlp_optimum_matches_a_brute_force_grid():
+    """One axis (z of the crazyflie), lambda = zeta wn, decay objective: IPOPT's optimum against a wn x zeta grid.
+
+    The grid checks the same constraints numerically (eigenvalues, not the NLP's Newton steps); the NLP's
+    decay must be within 1.5 % of the grid's best and the NLP's design must pass the numeric checks.
+    """
+    design = preset("crazyflie")
+    model = builtin_inner(design)
+    ideal = lag_inner(G, 0.0)
+    limits = {k: constraint_limits()[k] for k in ("decay_margin", "loop_tolerance", "sampled_loop_tolerance",
+                                                   "sampled_tolerance", "lag_ratio", "phase_margin")}
+    lag = model.axes["z"].lag
+    v = design.vehicle
+    problem = [AxisProblem("z", model.axes["z"], ideal.axes["z"], lag)]
+    result = solve_group(problem, v.mass, v.gravity, 100.0, limits, "decay", (2.0, 0.7, 1.4), fix={"lam": "default"})
+    assert result.success and result.lam == pytest.approx(result.zeta * result.wn, rel=1e-6)
+
+    def numeric(wn, zeta):
+        d = design.with_overrides(wn=[2.0, 2.0, wn], zeta=[0.7, 0.7, zeta])
+        g = design_gains(d).z
+        designed = designed_roots(wn, zeta, g.lam)
+        cont = loop_poles(model.axes["z"], g.p, g.i, g.d)
+        samp = loop_poles(model.axes["z"], g.p, g.i, g.d, 100.0)
+        decay = -cont.real.max()
+        ok = (min(decay, -np.log(np.abs(samp)).max() * 100.0) >= limits["decay_margin"]
+              and pole_deviation(cont, designed) <= limits["loop_tolerance"]
+              and pole_deviation(samp, designed, 100.0) <= limits["sampled_loop_tolerance"]
+              and pole_deviation(loop_poles(ideal.axes["z"], g.p, g.i, g.d, 100.0), designed, 100.0)
+              <= limits["sampled_tolerance"]
+              and lag_margin(G, g.p, g.i, g.d) >= limits["lag_ratio"] * lag)
+        if ok:
+            ok = phase_margin(model.axes["z"], g.p, g.i, g.d)[0] >= limits["phase_margin"]
+        return ok, decay
+
+    best = 0.0
+    for wn in np.linspace(1.0, 6.0, 51):
+        for zeta in np.linspace(0.3, 0.97, 68):
+            ok, decay = numeric(wn, zeta)
+            if ok:
+                best = max(best, decay)
+    ok, decay = numeric(result.wn, result.zeta)
+    assert ok, "the NLP's optimum fails the numeric checks"
+    assert decay == pytest.approx(result.objective, rel=1e-3)
+    assert decay >= best * (1 - 1e-3), "a grid point beats the NLP"
+    assert decay <= best * 1.015, "the grid's best is more than 1.5 % below the NLP (grid too coarse?)"
+
+
+# --- the search, validated ------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def crazyflie_tuned():
+    return tune(preset("crazyflie"), rate=100.0, objective="decay", sweep_points=3)
+
+
+def test_tuned_crazyflie_is_certified_and_better(crazyflie_tuned, tmp_path):
+    result = crazyflie_tuned
+    assert result.certificate.passed and result.improved
+    assert all(row["passed"] for row in result.tuned_checks)
+    assert result.objective_value("tuned") >= result.objective_value("start")
+    # the certificate is certify's own, and quadsym verify agrees on the written design file
+    assert certify(result.tuned, rate=100.0, fly=False).passed
+    paths = write_tune(result, tmp_path / "out")
+    for name in TUNE_FILES:
+        assert (tmp_path / "out" / name).stat().st_size > 0
+    back = load_design(paths["design.toml"])
+    assert back.axes == result.tuned.axes and back.attitude == result.tuned.attitude
+    assert main(["verify", "--design", paths["design.toml"], "--no-flights"]) == 0
+    data = json.loads((tmp_path / "out" / "tune.json").read_text())
+    assert data["tuned"]["certificate_passed"] and data["binding"]
+    assert data["iterations"] and data["tradeoff"]
+    assert all(row["active"] for row in data["tradeoff"])
+
+
+def test_tuned_crazyflie_tracks_a_quarter_better(crazyflie_tuned):
+    """The issue's measure in quadsym's simulation: circle and figure-8 RMS <= 0.75 x the default design's."""
+    start, tuned = crazyflie_tuned.start_claims["missions"], crazyflie_tuned.tuned_claims["missions"]
+    for mission in ("circle", "figure8"):
+        assert tuned[mission]["rms_error_m"] <= 0.75 * start[mission]["rms_error_m"], mission
+
+
+def test_impossible_constraint_exits_1_naming_it(capsys):
+    assert main(["tune", "--vehicle", "ardrone2", "--constraint", "phase_margin=89", "--no-flights"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "phase_margin" in err[0]
+
+
+def test_impossible_flight_constraint_names_it():
+    with pytest.raises(NoFeasibleDesign) as info:
+        tune(preset("ardrone2"), rate=100.0, constraints={"tilt": 0.01}, missions=("circle",), sweep_points=0)
+    assert info.value.constraint == "tilt"
+
+
+@pytest.mark.parametrize("name, rate", [("ardrone2", 50.0), ("crazyflie", 250.0)])
+def test_other_presets_and_rates(name, rate):
+    result = tune(preset(name), rate=rate, missions=("circle",), sweep_points=0)
+    assert result.certificate.passed
+    assert result.objective_value("tuned") >= result.objective_value("start")
+    assert design_toml(result.tuned)
