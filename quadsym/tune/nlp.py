@@ -315,7 +315,7 @@ def solve_group(problems, mass, gravity, rate, limits, objective="decay", start=
         "Solved_To_Acceptable_Level", "Maximum_Iterations_Exceeded"))
     value = float(sol["f"])
     value = value / scale if tracking else -value
-    return NlpResult(float(xs[0]), float(xs[1]), float(xs[2]), value, success and violation < 1e-6,
+    return NlpResult(float(xs[0]), float(xs[1]), float(xs[2]), value, bool(success and violation < 1e-6),
                      stats["return_status"], slacks, int(stats.get("iter_count", 0)))
 
 

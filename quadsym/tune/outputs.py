@@ -247,7 +247,10 @@ def markdown(result):
                      "; ".join(f"{g} {v[0]:.3g}, {v[1]:.3g}, {v[2]:.3g}" for g, v in it.design.items()),
                      _fmt(it.objective), ", ".join(it.failed) or "none") for it in result.iterations])
     if result.tradeoff:
-        lines += ["", "## Trade-off: objective vs wn (zeta, lambda optimised at each wn)", ""]
+        lines += ["", "## Trade-off: objective vs wn (zeta, lambda optimised at each wn)", "",
+                  "Each group's wn fixed, zeta and lambda from the NLP, the other group at the tuned design; "
+                  "the objective is the group's own decay rate (decay) or the missions' mean RMS (tracking); "
+                  "the active constraint is the NLP's, or the first the validation found violated.", ""]
         lines += table(["group", "wn (rad/s)", "zeta", "lam (1/s)", f"objective ({unit})", "active constraint"],
                        [(r["group"], _fmt(r["wn"]), _fmt(r["zeta"]) if r["nlp_feasible"] else "-",
                          _fmt(r["lam"]) if r["nlp_feasible"] else "-", _fmt(r["objective"]), r["active"])
@@ -284,10 +287,12 @@ def tradeoff_plot(result, path):
                         textcoords="offset points")
         for which, marker in (("start", "s"), ("tuned", "*")):
             design = result.start if which == "start" else result.tuned
-            ax.plot([design.axes[group[0]].natural_frequency], [result.objective_value(which)], marker, ms=11,
-                    label=which)
+            claims = result.start_claims if which == "start" else result.tuned_claims
+            value = (min(claims["axes"][a]["decay"] for a in group) if result.objective == "decay"
+                     else result.objective_value(which))
+            ax.plot([design.axes[group[0]].natural_frequency], [value], marker, ms=11, label=which)
         ax.set_xlabel(f"wn of {group} (rad/s)")
-        ax.set_ylabel(f"{result.objective} ({unit})")
+        ax.set_ylabel(f"{'decay rate of the group' if result.objective == 'decay' else 'mean RMS error'} ({unit})")
         ax.set_title(f"axes {group}")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)

@@ -323,10 +323,6 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         claims = claim_values(candidate, rate, inner, missions, True, models, extra)
         return claims, check_values(claims["values"], limits)
 
-    start_claims, start_checks = evaluate(design)
-    start_ok = all(r["passed"] for r in start_checks)
-    start_cert = certify(design, rate=rate, attitude_lag=attitude_lag, fly=fly_certificate)
-    start_ok = start_ok and start_cert.passed
     problems = {g: [AxisProblem(a, complete.axes[a], outer.axes[a], max(complete.axes[a].lag, outer.axes[a].lag))
                     for a in g] for g in group_list}
     nlp_limits = {k: limits[k] for k in ("decay_margin", "loop_tolerance", "sampled_loop_tolerance",
@@ -343,6 +339,12 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
                                          f"with the other constraints (IPOPT: {res.status})")
         optimum[g] = res
 
+    start_claims, start_checks = evaluate(design)
+    start_ok = all(r["passed"] for r in start_checks)
+    start_cert = None
+    if start_ok:
+        start_cert = certify(design, rate=rate, attitude_lag=attitude_lag, fly=fly_certificate)
+        start_ok = start_cert.passed
     iterations = []
 
     def attempt(values, action, alpha):
@@ -483,6 +485,8 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         else:
             causes = implicated_by.get(g, [])
             binding[name] = causes[-1] if causes else (optimum[g].active or "none")
+    if start_cert is None:  # for the comparison only
+        start_cert = certify(design, rate=rate, attitude_lag=attitude_lag, fly=fly_certificate)
     tradeoff = []
     if sweep_points:
         tradeoff = _tradeoff(design, candidate, problems, group_list, rate, nlp_limits, limits, objective, missions,
@@ -494,7 +498,11 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
 
 def _tradeoff(design, tuned, problems, group_list, rate, nlp_limits, limits, objective, missions, fix, bounds,
               optimum, points, inner, models, extra=()):
-    """Objective vs wn per group (the other groups at the tuned design), each point's active constraint."""
+    """Objective vs wn per group (the other groups at the tuned design), each point's active constraint.
+
+    For the decay objective a point's value is the group's own slowest decay rate (the other group's
+    would hide it); for tracking the missions' mean RMS error.
+    """
     from .nlp import solve_group
 
     v = design.vehicle
@@ -515,7 +523,9 @@ def _tradeoff(design, tuned, problems, group_list, rate, nlp_limits, limits, obj
                 claims = claim_values(_with_groups(design, values), rate, inner, missions, True, models, extra)
                 checks = check_values(claims["values"], limits)
                 failed = [r["name"] for r in checks if not r["passed"]]
-                row.update(objective=_objective(claims, objective), decay=claims["values"]["decay"],
+                group_decay = min(claims["axes"][a]["decay"] for a in g)
+                row.update(objective=group_decay if objective == "decay" else _objective(claims, objective),
+                           decay=group_decay,
                            tracking=claims["values"].get("tracking"), failed=failed,
                            active=(failed[0] + " (violated)") if failed else (res.active or "none"))
             else:
