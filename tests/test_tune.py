@@ -184,3 +184,21 @@ def test_other_presets_and_rates(name, rate):
     assert result.certificate.passed
     assert result.objective_value("tuned") >= result.objective_value("start")
     assert design_toml(result.tuned)
+
+
+def test_claim_values_are_the_certificates_with_an_attitude_lag():
+    """inner = a lag: the outer-loop values are the certificate's with that attitude_lag; an InnerModel is used as is."""
+    design = preset("ardrone2")
+    values = claim_values(design, 100.0, inner=0.05, fly=False)["values"]
+    cert = certify(design, rate=100.0, attitude_lag=0.05, fly=False)
+    sampled = next(c.value for c in cert.claims if c.name.startswith("sampled outer loop"))
+    full = next(c.value for c in cert.claims if c.name.startswith("complete loop, continuous: designed"))
+    assert values["sampled_tolerance"] == pytest.approx(sampled, rel=1e-9)
+    assert values["loop_tolerance"] == pytest.approx(full, rel=1e-6)
+    assert values["lag_ratio"] == pytest.approx(cert.margins["attitude_lag_s"] / 0.05, rel=1e-6)
+    identified = claim_values(design, 100.0, inner=lag_inner(G, 0.05), fly=False)["values"]
+    # the identified model replaces the builtin one in the complete loop; the certificate's outer loop is ideal
+    assert identified["sampled_loop_tolerance"] == pytest.approx(values["sampled_tolerance"], rel=1e-9)
+    assert identified["sampled_tolerance"] == pytest.approx(
+        claim_values(design, 100.0, fly=False)["values"]["sampled_tolerance"], rel=1e-12)
+    assert all(row["passed"] for row in check_values(identified, constraint_limits()))

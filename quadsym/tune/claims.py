@@ -118,7 +118,8 @@ def claim_values(design, rate=100.0, inner=None, missions=DEFAULT_MISSIONS, fly=
         samp = loop_poles(cm, g.p, g.i, g.d, rate)
         outer_samp = loop_poles(outer.axes[axis], g.p, g.i, g.d, rate)
         alive = np.abs(samp) > 1e-12
-        lag = max(cm.lag, outer.axes[axis].lag)
+        # the inner loop's lag: the attitude lag the certificate assumes if one is given, else the model's
+        lag = outer.axes[axis].lag if outer.axes[axis].lag > 0 else cm.lag
         margin = lag_margin(grav, g.p, g.i, g.d)
         pm, wc = phase_margin(cm, g.p, g.i, g.d)
         axes[axis] = {

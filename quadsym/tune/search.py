@@ -323,8 +323,8 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         claims = claim_values(candidate, rate, inner, missions, True, models, extra)
         return claims, check_values(claims["values"], limits)
 
-    problems = {g: [AxisProblem(a, complete.axes[a], outer.axes[a], max(complete.axes[a].lag, outer.axes[a].lag))
-                    for a in g] for g in group_list}
+    problems = {g: [AxisProblem(a, complete.axes[a], outer.axes[a], outer.axes[a].lag if outer.axes[a].lag > 0
+                                else complete.axes[a].lag) for a in g] for g in group_list}
     nlp_limits = {k: limits[k] for k in ("decay_margin", "loop_tolerance", "sampled_loop_tolerance",
                                          "sampled_tolerance", "lag_ratio", "phase_margin")}
     start_values = {g: _group_values(design, g) for g in group_list}
@@ -405,6 +405,7 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
     def shrink():
         """The start fails: the NLP with wn capped, the cap bisected between a failing and a passing one."""
         factor, passing, failing, bad, best = 1.0, None, 1.0, set(), None
+        probe = max(0.06 * 2 / optimum[g].wn for g in group_list)
         target = dict(optimum_values)
         steps = 0
         while True:
@@ -419,12 +420,13 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
                 bad |= note_failures(checks, claims, failed)
             steps += 1
             if passing is None:
-                if steps >= _MAX_ITERATIONS:
+                if steps >= _MAX_ITERATIONS or factor == probe:
                     name = next((f for f in failed if f in CONSTRAINTS), failed[0])
                     raise NoFeasibleDesign(name, f"no design found that satisfies {_describe(name, limits)} (the "
-                                                 f"start fails it too, and so did {steps} designs of smaller wn)",
-                                           iterations)
-                factor *= 0.8
+                                                 f"start fails it too, and so did {steps} designs of smaller wn, "
+                                                 f"down to wn <= {factor:.3g} x the NLP optimum's)", iterations)
+                # after three shrinks, probe the smallest wn: if even that fails, nothing will pass
+                factor = probe if steps == 3 else factor * 0.8
             elif failing - passing <= 0.02 * failing or steps >= _MAX_ITERATIONS + 4:
                 return best
             else:
