@@ -173,7 +173,8 @@ def summary_lines(result):
                      f"({m['rms_error_m'] / s['rms_error_m']:.3f} x), Err% {s['err_percent']:.3g} -> "
                      f"{m['err_percent']:.3g}, max tilt {m['max_tilt_rad']:.3g} rad")
     lines.append(result.note)
-    lines.append("certificate: " + ("PASS" if result.certificate.passed else "FAIL"))
+    lines.append("certificate: start " + ("PASS" if result.start_certificate.passed else "FAIL") + ", tuned "
+                 + ("PASS" if result.certificate.passed else "FAIL"))
     return lines
 
 
