@@ -178,11 +178,14 @@ def test_impossible_flight_constraint_names_it():
     assert info.value.constraint == "tilt"
 
 
-@pytest.mark.parametrize("name, rate", [("ardrone2", 50.0), ("crazyflie", 250.0)])
-def test_other_presets_and_rates(name, rate):
-    result = tune(preset(name), rate=rate, missions=("circle",), sweep_points=0)
+@pytest.mark.parametrize("name, rate, objective", [("ardrone2", 50.0, "decay"), ("crazyflie", 250.0, "tracking")])
+def test_other_presets_rates_and_the_tracking_objective(name, rate, objective):
+    result = tune(preset(name), rate=rate, objective=objective, missions=("circle",), sweep_points=0)
     assert result.certificate.passed
-    assert result.objective_value("tuned") >= result.objective_value("start")
+    if objective == "decay":
+        assert result.objective_value("tuned") >= result.objective_value("start")
+    else:  # the missions' RMS error, minimised
+        assert result.objective_value("tuned") <= result.objective_value("start")
     assert design_toml(result.tuned)
 
 
@@ -202,3 +205,20 @@ def test_claim_values_are_the_certificates_with_an_attitude_lag():
     assert identified["sampled_tolerance"] == pytest.approx(
         claim_values(design, 100.0, fly=False)["values"]["sampled_tolerance"], rel=1e-12)
     assert all(row["passed"] for row in check_values(identified, constraint_limits()))
+
+
+def test_identified_transfer_model_plugs_in():
+    """A first-order G = 1/(tau s + 1) as an identified model has the lag model's poles; a dead time adds lag."""
+    from quadsym.tune.inner import transfer_inner
+
+    tau = 0.05
+    model = transfer_inner(G, {axis: ([1.0], [tau, 1.0], 0.0) for axis in "xyz"})
+    g = design_gains(preset("ardrone2")).x
+    want = np.sort_complex(loop_poles(lag_inner(G, tau).axes["x"], g.p, g.i, g.d))
+    got = np.sort_complex(loop_poles(model.axes["x"], g.p, g.i, g.d))
+    assert np.allclose(got, want, rtol=1e-8)
+    assert model.axes["x"].lag == pytest.approx(tau, rel=1e-3)
+    delayed = transfer_inner(G, {axis: ([1.0], [tau, 1.0], 0.02) for axis in "xyz"})
+    assert delayed.axes["x"].lag > model.axes["x"].lag
+    with pytest.raises(ParameterError, match="delay"):
+        transfer_inner(G, {axis: ([1.0], [tau, 1.0], -1.0) for axis in "xyz"})

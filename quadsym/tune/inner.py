@@ -11,8 +11,9 @@ and the position, and the equivalent lag of its angle response (s):
   controllable and observable part;
 - :func:`lag_inner`: a first-order attitude lag tau (the ``attitude_lag`` the
   certificate assumes; tau = 0 is the ideal inner loop);
-- :func:`inner_model`: ``None`` -> builtin, a number -> lag; an identified
-  model can be passed as an :class:`InnerModel` built from its own (A, B, C).
+- :func:`transfer_inner`: an identified angle response per axis, G(s) = num/den
+  with a dead time (Pade), e.g. the first- or second-order fits of ``quadsym identify``;
+- :func:`inner_model`: ``None`` -> builtin, a number -> lag, an :class:`InnerModel` as is.
 """
 
 import math
@@ -23,7 +24,7 @@ import numpy as np
 from quadsym.common.errors import ParameterError
 from quadsym.design.params import AXES
 
-__all__ = ["AxisModel", "InnerModel", "builtin_inner", "lag_inner", "inner_model"]
+__all__ = ["AxisModel", "InnerModel", "builtin_inner", "lag_inner", "transfer_inner", "inner_model"]
 
 
 @dataclass(frozen=True)
@@ -240,6 +241,62 @@ def lag_inner(gravity, tau):
         c = np.eye(2)
     model = AxisModel(a, b, c, float(tau))
     return InnerModel("ideal" if tau == 0 else f"lag {tau:g} s", {axis: model for axis in AXES}, gravity)
+
+
+def transfer_inner(gravity, responses, name="identified", pade_order=2):
+    """An inner model from identified angle (or thrust) responses G(s) = num/den e^(-s delay), per axis.
+
+    Parameters
+    ----------
+    gravity : float
+        g (m/s^2).
+    responses : dict
+        ``"x"``, ``"y"``, ``"z"`` -> ``(num, den, delay)``: coefficients of G (highest
+        power first, G(0) = 1 for a loop that holds its setpoint) and the dead time (s).
+    name : str, optional
+        Name of the model. Default "identified".
+    pade_order : int, optional
+        Order of the Pade approximation of the dead time. Default 2.
+
+    Returns
+    -------
+    InnerModel
+        Per axis pos'' = g G(s) u, with the equivalent lag of G.
+
+    Raises
+    ------
+    ParameterError
+        An axis missing, a negative or non-finite delay, or an improper G.
+    """
+    import control as ct
+
+    axes = {}
+    for axis in AXES:
+        if axis not in responses:
+            raise ParameterError("responses", sorted(responses), "a response for each of x, y, z")
+        num, den, delay = responses[axis]
+        if not (isinstance(delay, (int, float)) and math.isfinite(delay) and delay >= 0):
+            raise ParameterError(f"responses[{axis!r}] delay", delay, "a finite number >= 0 (s)")
+        g = ct.tf(num, den)
+        if len(np.trim_zeros(np.atleast_1d(num), "f")) > len(np.trim_zeros(np.atleast_1d(den), "f")):
+            raise ParameterError(f"responses[{axis!r}]", (num, den), "a proper transfer function")
+        if delay > 0:
+            g = g * ct.tf(*ct.pade(delay, pade_order))
+        angle = ct.ss(g)
+        a_g, b_g, c_g, d_g = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (angle.A, angle.B, angle.C, angle.D))
+        n = a_g.shape[0]
+        # state (pos, vel, angle states): vel' = g (C x_g + D u)
+        a = np.zeros((n + 2, n + 2))
+        a[0, 1] = 1.0
+        a[1, 2:] = gravity * c_g[0]
+        a[2:, 2:] = a_g
+        b = np.zeros((n + 2, 1))
+        b[1, 0] = gravity * d_g[0, 0]
+        b[2:, :] = b_g
+        c = np.zeros((2, n + 2))
+        c[0, 0], c[1, 1] = 1.0, 1.0
+        axes[axis] = AxisModel(a, b, c, _lag_of(a, b, c, gravity))
+    return InnerModel(name, axes, gravity)
 
 
 def inner_model(design, inner=None):

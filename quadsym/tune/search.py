@@ -468,7 +468,7 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         note = "accepted: " + ", ".join(f"{''.join(g)} at alpha {alpha_used[g]:.3g} of the way from the start to "
                                         f"the NLP optimum" for g in group_list)
     else:
-        note = "the start fails; accepted: " + ", ".join(
+        note = "the start fails a constraint or its certificate; accepted: " + ", ".join(
             f"{''.join(g)} the NLP optimum with wn <= {alpha_used[g]:.3g} x the unconstrained one's"
             for g in group_list)
     note += f" ({len(iterations)} designs validated)"
