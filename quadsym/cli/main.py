@@ -14,7 +14,7 @@ Exit codes:
 
 import sys
 
-from quadsym.cli import campaign, export_c, gains, identify, simulate, verify
+from quadsym.cli import campaign, export_c, gains, identify, simulate, tune, verify
 from quadsym.common import progress
 from quadsym.common.errors import QuadsymError
 from quadsym.common.parsing import CommandParser
@@ -23,7 +23,7 @@ from quadsym.sim.compile import CompileError
 __all__ = ["main", "build_parser", "COMMANDS"]
 
 #: The subcommands, in the order of the flow.
-COMMANDS = tuple(module.COMMAND for module in (identify, gains, simulate, campaign, verify, export_c))
+COMMANDS = tuple(module.COMMAND for module in (identify, gains, simulate, campaign, verify, tune, export_c))
 
 
 def build_parser():
