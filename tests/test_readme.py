@@ -50,11 +50,11 @@ def test_every_block_is_of_a_kind_the_tests_run():
 
 def _matches(shown, expected):
     """``expected`` in order within ``shown``; a line ``...`` stands for any number of lines."""
-    if "..." not in expected:
+    if not any(line.strip() == "..." for line in expected):
         return shown == expected
     position = 0
     for line in expected:
-        if line == "...":
+        if line.strip() == "...":
             continue
         try:
             position = shown.index(line, position) + 1
