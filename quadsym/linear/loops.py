@@ -41,7 +41,7 @@ import numpy as np
 
 from quadsym.common.errors import ParameterError
 
-__all__ = ["PADE_ORDER", "LoopTransfer", "LoopMargins", "outer_controller", "inner_channel_transfer",
+__all__ = ["builtin_matrices", "PADE_ORDER", "LoopTransfer", "LoopMargins", "outer_controller", "inner_channel_transfer",
            "builtin_plant", "loop_transfer", "loop_margins", "axis_plant_state_space", "sampled_loop_margins"]
 
 #: Order of the Pade approximation of a delay where a rational model is needed (above about 8 the
@@ -100,8 +100,34 @@ def inner_channel_transfer(channel):
     return ct.tf(num, den), channel.delay
 
 
-def _builtin_matrices(design, point=(0.0, 0.0, 0.75)):
-    """A, B, C of the linearised vehicle with its builtin inner loop, from the 3 acceleration commands to x, y, z."""
+def builtin_matrices(design, point=(0.0, 0.0, 0.75), mixer="exact", motor_lag=True):
+    """A, B, C of the vehicle with its builtin inner loop linearised at hover: acceleration commands to x, y, z.
+
+    The state is the rigid body (12), the rotor speeds (4, with a motor lag) and the attitude integrators
+    (3); the input the outer law's Earth-frame acceleration command (3, m/s^2), turned into attitude and
+    thrust commands by the PID's inverse kinematics as flown.
+
+    Parameters
+    ----------
+    design : Design
+        The vehicle and its attitude design.
+    point : sequence of 3 floats, optional
+        The hover point (m). Default (0, 0, 0.75).
+    mixer : {"exact", "linear"}, optional
+        The mixer. Default "exact".
+    motor_lag : bool, optional
+        Model the motors' lag. Default True.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray, numpy.ndarray)
+        A (n, n), B (n, 3) per m/s^2, C (3, n) to the position (m).
+
+    Raises
+    ------
+    ArithmeticError
+        If hover is not an equilibrium of the linearised vehicle.
+    """
     import casadi as ca
 
     from quadsym.laws import equations as eq
@@ -109,7 +135,7 @@ def _builtin_matrices(design, point=(0.0, 0.0, 0.75)):
     from quadsym.sim.closed_loop import LoopConfig, inner_law
     from quadsym.sim.plant import plant_rhs
 
-    cfg = LoopConfig(design, "pid", rate=100.0)
+    cfg = LoopConfig(design, "pid", rate=100.0, mixer=mixer, motor_lag=motor_lag)
     v = design.vehicle
     lag = cfg.motor_lag and v.motor_time_constant > 0
     n = 12 + (4 if lag else 0) + 3
@@ -227,7 +253,7 @@ def builtin_plant(design, axis):
     import control as ct
 
     k = _AXES.index(_axis(axis))
-    a, b, c = _builtin_matrices(design)
+    a, b, c = builtin_matrices(design)
     system = ct.ss(a, b[:, k:k + 1], c[k:k + 1, :], np.zeros((1, 1)))
     reduced = ct.ss(*_minimal(a, b[:, k:k + 1], c[k:k + 1, :]), np.zeros((1, 1)))
     return system, _cancel(ct.ss2tf(reduced))
@@ -571,7 +597,7 @@ def sampled_loop_margins(design, axis, rate, pade_order=PADE_ORDER):
     period = 1.0 / _positive("rate", rate, "Hz")
     if design.inner.builtin:
         k = _AXES.index(axis)
-        a, b, c = _builtin_matrices(design)
+        a, b, c = builtin_matrices(design)
         outputs = np.vstack([c[k], np.eye(a.shape[0])[3 + k]])  # position, and velocity (state 3 + k)
         continuous = ct.ss(a, b[:, k:k + 1], outputs, np.zeros((2, 1)))
     else:

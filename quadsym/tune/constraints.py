@@ -40,12 +40,10 @@ class Constraint:
 CONSTRAINTS = {c.name: c for c in (
     Constraint("decay_margin", ">=", 0.1, "1/s",
                "decay rate of the slowest pole of the complete loop, continuous and sampled"),
-    Constraint("loop_tolerance", "<=", 0.10, "",
-               "largest relative distance of the designed poles in the complete loop (continuous; certificate 10 %)"),
-    Constraint("sampled_loop_tolerance", "<=", 0.10, "",
-               "largest relative distance of the designed poles in the complete loop sampled at the rate"),
-    Constraint("sampled_tolerance", "<=", 0.05, "",
-               "largest relative distance of the designed poles in the sampled outer loop (certificate 5 %)"),
+    *(Constraint(name, "<=", bound, "", f"largest relative distance of the designed poles in {where}")
+      for name, bound, where in (("loop_tolerance", 0.10, "the complete loop (continuous; certificate 10 %)"),
+                                 ("sampled_loop_tolerance", 0.10, "the complete loop sampled at the rate"),
+                                 ("sampled_tolerance", 0.05, "the sampled outer loop (certificate 5 %)"))),
     Constraint("lag_ratio", ">=", 2.0, "",
                "attitude-lag margin over the inner loop's lag (k in margin >= k x lag)"),
     Constraint("phase_margin", ">=", 30.0, "deg",

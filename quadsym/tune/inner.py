@@ -171,39 +171,12 @@ def builtin_inner(design, mixer="exact", motor_lag=True):
         and the equivalent lag (:class:`AxisModel`) of the angle (x: pitch,
         y: roll) or thrust (z) response (s).
     """
-    import casadi as ca
+    from quadsym.linear.loops import builtin_matrices
 
-    from quadsym.laws.backend import casadi_ops
-    from quadsym.laws import equations as eq
-    from quadsym.sim.closed_loop import LoopConfig, inner_law
-    from quadsym.sim.plant import plant_rhs
-
-    cfg = LoopConfig(design, "pid", mixer=mixer, motor_lag=motor_lag)
     v = design.vehicle
-    lag = cfg.motor_lag and v.motor_time_constant > 0
-    n = 12 + (4 if lag else 0) + 3
-    xs = ca.SX.sym("x", n)
-    u = ca.SX.sym("u", 3)
-    body = xs[0:12]
-    omega = xs[12:16] if lag else None
-    att = xs[n - 3:n]
-    ops = casadi_ops()
-    phi_d, theta_d, mu_d, w_d_dot = eq.pid_attitude(ops, [v.gravity * u[k] for k in range(3)], 0, v.mass,
-                                                    v.gravity, "pid")
-    cmd = ca.vertcat(phi_d, theta_d, 0, mu_d, w_d_dot)
-    omega_cmd, att_rate = inner_law(cfg, ca.vertcat(body, omega if lag else ca.SX.zeros(4)), att, cmd)
-    actual = omega if lag else omega_cmd
-    parts = [plant_rhs(ops, body, actual, v)]
-    if lag:
-        parts.append((omega_cmd - omega) / v.motor_time_constant)
-    parts.append(att_rate)
-    f = ca.vertcat(*parts)
-    jac = ca.Function("quadsym_tune_inner", [xs, u], [ca.jacobian(f, xs), ca.jacobian(f, u)])
-    eq0 = np.zeros(n)
-    eq0[2] = 0.75
-    if lag:
-        eq0[12:16] = v.hover_rotor_speed
-    a_full, b_full = (np.array(m) for m in jac(eq0, np.zeros(3)))
+    a_full, b_acc, _ = builtin_matrices(design, (0.0, 0.0, 0.75), mixer, motor_lag)
+    b_full = b_acc * v.gravity  # per u = a / g
+    n = a_full.shape[0]
     axes = {}
     for k, axis in enumerate(AXES):
         c = np.zeros((2, n))

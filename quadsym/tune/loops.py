@@ -163,9 +163,9 @@ def phase_margin(model, p, i, d):
     Parameters
     ----------
     model : AxisModel
-        The inner model.
+        The inner model, whose position response is H.
     p, i, d : float
-        PID gains (rad/m, rad/(m s), rad s/m).
+        PID gains of C(s) = (D s^2 + P s + I)/s (rad/m, rad/(m s), rad s/m).
 
     Returns
     -------
@@ -191,9 +191,9 @@ def offset_overshoot(model, p, i, d, lam, duration=None):
     Parameters
     ----------
     model : AxisModel
-        The inner model.
+        The inner model the axis flies through.
     p, i, d : float
-        PID gains (rad/m, rad/(m s), rad s/m).
+        PID gains (rad/m, rad/(m s), rad s/m) of the axis.
     lam : float
         lambda (1/s) of the integrator start.
     duration : float, optional

@@ -184,7 +184,7 @@ def markdown(result):
     Parameters
     ----------
     result : TuneResult
-        The tuning.
+        The tuning to write up (start, tuned, trade-off, iterations).
 
     Returns
     -------
