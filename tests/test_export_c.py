@@ -14,7 +14,7 @@ from quadsym.sim.closed_loop import LoopConfig
 from quadsym.export.functions import export_functions, inner_vector, outer_vector
 from quadsym.export.c_export import STRICT_FLAGS, ExportError, build_export, export_c
 from quadsym.sim.plant import hover_state
-from quadsym.sim.run_loop import initial_loop_state, run_loop
+from quadsym.sim.run_loop import initial_loop_state, previous_reference, run_loop
 
 SAFETY_TEST = Path(__file__).resolve().parent / "c" / "test_safety.c"
 SOURCES = ("quadsym_generated.c", "quadsym_controller.c", "quadsym_sil.c")
@@ -154,7 +154,9 @@ def test_sil_matches_python(exports, tmp_path, law):
     refs = np.loadtxt(directory / "reference_figure8.csv", delimiter=",", skiprows=1)
     cfg = LoopConfig(preset("ardrone2"), law)
     x0 = hover_state(cfg.design.vehicle, tuple(refs[0, 0:3]))
-    states, _ = run_loop(cfg, initial_loop_state(cfg, x0, np.zeros(3)), refs)
+    s0 = initial_loop_state(cfg, x0, np.zeros(3))
+    s0[28:31] = previous_reference(refs[0], 1.0 / cfg.rate)  # the SIL resets with the whole first sample
+    states, _ = run_loop(cfg, s0, refs)
     assert np.max(np.abs(flown[:, 1:] - states[:, :16])) <= 1e-9
     assert np.ptp(flown[:, 1]) > 1.5  # it flew the figure-8
 

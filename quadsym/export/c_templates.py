@@ -460,6 +460,8 @@ int main(int argc, char **argv) {
     for (j = 0; j < 3; ++j) {
         state.position[j] = x[j];
         setpoint.position[j] = refs[j];
+        setpoint.velocity[j] = refs[3 + j];     /* the whole first sample: no spurious first jump */
+        setpoint.acceleration[j] = refs[6 + j];
     }
     quadsym_reset(&ctrl, &state, &setpoint);
     out = fopen(argv[2], "w");
@@ -576,15 +578,22 @@ new values). Outer parameter vector: $outer_layout. Inner: $inner_layout.
 
 ## Safety
 
-- Tilt: roll and pitch commands are clipped to $tilt rad (the paper's Assumption 3); the clipped axis'
-  integrator holds (conditional integration, no wind-up).
-- Thrust: clipped to [$thrust_min, $thrust_max] N; the altitude integrator holds while clipped. A demand of
-  f_z <= 0 gives the minimum thrust, never NaN.
+- Tilt: roll and pitch commands are clipped to $tilt rad (the paper's Assumption 3); then the thrust is the
+  one that keeps the vertical force the law asked for, f_z / (cos roll cos pitch) (altitude before horizontal
+  demand). A clipped axis' integrator integrates only what moves its command off the limit (one-sided
+  conditional integration: no wind-up, and it unwinds).
+- Thrust: clipped to [$thrust_min, $thrust_max] N, the altitude integrator one-sided in the same way (and at
+  the exact law's f_z floor). A demand of f_z <= 0 gives the minimum thrust, never NaN.
+- The outer integrator's force is bounded by the limits (m g tan(tilt) horizontally, thrust_min - m g to
+  thrust_max - m g vertically) and holds on the ground (z <= 1 cm, thrust not above the weight; z may still
+  integrate up).
+- Setpoint envelope (`max_speed`, `max_accel`, `max_distance` from the vehicle, run-time parameters): a setpoint
+  outside it, or with NaN/Inf, is not flown: the last valid position is held, at rest
+  (`QUADSYM_STATUS_BAD_SETPOINT`).
 - Attitude integrators are clamped to +-$att_limit rad s; disarmed (`armed` = 0), all integrators hold and the
   rotors get 0.
 - NaN or Inf in the state: the outer step returns a level hover command and `QUADSYM_STATUS_BAD_STATE`, the
-  inner step hover speed on all rotors; nothing in memory changes. NaN in the setpoint: the last valid
-  position is held (`QUADSYM_STATUS_BAD_SETPOINT`).
+  inner step hover speed on all rotors; nothing in memory changes.
 
 ## Precision
 

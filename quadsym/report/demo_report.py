@@ -90,13 +90,15 @@ def _export_section(gains, out):
         return []
     from quadsym.sim.closed_loop import LoopConfig
     from quadsym.sim.plant import hover_state
-    from quadsym.sim.run_loop import initial_loop_state, run_loop
+    from quadsym.sim.run_loop import initial_loop_state, previous_reference, run_loop
 
     refs = np.loadtxt(directory / "reference_figure8.csv", delimiter=",", skiprows=1)
     sil = np.loadtxt(flight, delimiter=",", skiprows=1)
     cfg = LoopConfig(gains.design, "pid")
     x0 = hover_state(gains.design.vehicle, tuple(refs[0, 0:3]))
-    states, _ = run_loop(cfg, initial_loop_state(cfg, x0, np.zeros(3)), refs)
+    s0 = initial_loop_state(cfg, x0, np.zeros(3))
+    s0[28:31] = previous_reference(refs[0], 1.0 / cfg.rate)  # the SIL resets with the whole first sample
+    states, _ = run_loop(cfg, s0, refs)
     difference = float(np.max(np.abs(sil[:, 1:] - states[:, :16])))
     files = sorted(p.name for p in directory.iterdir() if p.suffix in (".c", ".h", ".md", ".txt") or p.name == "Makefile")
     return [

@@ -9,7 +9,7 @@ Function iterated with ``mapaccum``; no Python loop touches the state.
 Loop state s (31): plant state (16), attitude integrators (3, rad s), outer
 integrator (3: rho = int r dt for backstepping, sigma = int e dt for the PID),
 last received measurement (6: position m, velocity m/s), previous reference
-position (3, m).
+position flown (3, m; held while a setpoint is outside the envelope).
 
 Reference jumps and the PID. The PID equals the backstepping law only while
 int r = e - e(0) + lambda (sigma - sigma(0)) holds (``quadsym.laws.pid``). A jump
@@ -82,9 +82,11 @@ class LoopConfig:
         PID only: how the integrator meets a reference jump (see above).
     tilt_limit : float or None
         Largest commanded roll and pitch (rad); default pi/6, the paper's
-        Assumption 3 for the PID (Sec. 6). While a command is clipped the
-        outer integrator of that axis holds (conditional integration, so it
-        does not wind up). None: no limit.
+        Assumption 3 for the PID (Sec. 6). After the clip the thrust keeps
+        the vertical force the law asked for (altitude before horizontal
+        demand). While a command is clipped the outer integrator of that
+        axis integrates only what moves the command off the limit (one-sided
+        conditional integration: no wind-up, and it unwinds). None: no limit.
     faults : Faults, optional
         What the simulated vehicle has that the design does not know
         (``quadsym.sim.faults``): the plant is built with them, the controller
