@@ -272,3 +272,31 @@ def test_pid_and_backstepping_err_percent_agree():
         err = {c: scenario_metrics(simulate(design, scenario, c), scenario)["err_percent"]
                for c in ("pid", "backstepping")}
         assert abs(err["pid"] - err["backstepping"]) <= bound * err["backstepping"], (scenario, err)
+
+
+@pytest.mark.parametrize("controller", ["pid", "backstepping"])
+def test_integrator_unwinds_off_a_limit_and_holds_into_it(controller):
+    """One-sided conditional integration on the thrust limits (and the exact law's f_z floor): at the upper
+    limit (a 15 m/s^2 climb demanded) the z integrator may fall but not rise; at the lower one (-15 m/s^2)
+    it may rise but not fall. "Hold while clipped" held both, so a wound-up integrator never unwound."""
+    from quadsym.export.functions import STATUS_BITS, export_functions, outer_vector
+    from quadsym.sim.closed_loop import LoopConfig
+    from quadsym.sim.run_loop import previous_reference
+
+    cfg = LoopConfig(preset("ardrone2"), controller)
+    outer, prm = export_functions(cfg)["outer"], outer_vector(cfg)
+    integ = np.zeros(3)
+    for accel, limit in ((15.0, "upper"), (-15.0, "lower")):
+        for offset in (-0.1, 0.1):  # the vehicle above (e_z < 0) or below (e_z > 0) the reference
+            ref = np.array([0, 0, 0.75, 0, 0, 0, 0, 0, accel])
+            meas = np.array([0, 0, 0.75 - offset, 0, 0, 0])
+            before = previous_reference(ref, 1.0 / cfg.rate)  # no jump: only the integration moves sigma
+            cmd, integ_next, status, _ = outer(meas, ref, integ, before, 1.0, prm)
+            status, dz = int(float(status)), float(np.array(integ_next).ravel()[2] - integ[2])
+            flagged = status & (STATUS_BITS["thrust"] | STATUS_BITS["fz_floor"])
+            assert flagged, (accel, offset)
+            off_the_limit = (limit == "upper" and offset < 0) or (limit == "lower" and offset > 0)
+            if off_the_limit:  # one period of integration: T |r| or T |e|, of the order of 1e-3
+                assert abs(dz) > 1e-4 and np.sign(dz) == np.sign(offset), (accel, offset, dz)
+            else:  # held (up to the rounding of the zero jump estimate)
+                assert abs(dz) < 1e-12, (accel, offset, dz)
