@@ -300,3 +300,30 @@ def test_integrator_unwinds_off_a_limit_and_holds_into_it(controller):
                 assert abs(dz) > 1e-4 and np.sign(dz) == np.sign(offset), (accel, offset, dz)
             else:  # held (up to the rounding of the zero jump estimate)
                 assert abs(dz) < 1e-12, (accel, offset, dz)
+
+
+def test_failed_flight_is_marked_in_its_figures(tmp_path):
+    """The flight figures of a failed flight say FAILED and mark where each failure began."""
+    from matplotlib.figure import Figure
+
+    from quadsym.outputs import plots
+
+    result = simulate(preset("ardrone2").with_overrides(wn=(6.0,) * 3, zeta=(0.2,) * 3), "circle", "pid")
+    assert result.failed
+    titles, lines = [], []
+    original = Figure.savefig
+
+    def spy(fig, path, **kwargs):
+        for ax in fig.axes:
+            titles.append(ax.get_title())
+            lines.extend(line.get_xdata()[0] for line in ax.get_lines() if line.get_linestyle() == ":")
+        return original(fig, path, **kwargs)
+
+    Figure.savefig = spy
+    try:
+        plots.flight_plots(result, "circle", tmp_path / "a.png", tmp_path / "b.png")
+    finally:
+        Figure.savefig = original
+    assert any("FAILED" in title for title in titles)
+    for failure in result.failures:
+        assert failure.t in lines
