@@ -29,6 +29,17 @@ def test_backstepping_goal_step_does_not_climb_away_or_tumble(wn):
     # altitude priority: the goal points are at 0.75 m; a step may not turn into a climb or a sag
     assert np.all(np.abs(result.position[track, 2] - 0.75) < 0.1)
     assert np.max(np.abs(result.state[:, 6:8])) < math.pi / 2
+    # and on the step itself (the paper's Fig. 12 move at once, as the mission flew it before):
+    from quadsym.sim.closed_loop import LoopConfig
+    from quadsym.sim.run_loop import initial_loop_state, run_loop
+
+    cfg = LoopConfig(_crazyflie(wn), "backstepping")
+    x0 = hover_state(cfg.design.vehicle, (-1.0, -1.0, 0.75))
+    states, commands = run_loop(cfg, initial_loop_state(cfg, x0, np.zeros(3)),
+                                np.tile([1.0, 1.0, 0.75, 0, 0, 0, 0, 0, 0], (800, 1)))
+    assert np.all(np.abs(states[:, 2] - 0.75) < 0.1)  # before: |F_d| climbed, or the vehicle tumbled
+    assert np.max(np.abs(states[:, 6:8])) < math.pi / 2 and np.all(np.cos(states[:, 6]) * np.cos(states[:, 7]) > 0)
+    assert np.linalg.norm(states[-1, 0:3] - [1.0, 1.0, 0.75]) < 0.05
 
 
 def test_tilt_clip_keeps_the_vertical_force():
