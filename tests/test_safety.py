@@ -29,6 +29,17 @@ def test_backstepping_goal_step_does_not_climb_away_or_tumble(wn):
     # altitude priority: the goal points are at 0.75 m; a step may not turn into a climb or a sag
     assert np.all(np.abs(result.position[track, 2] - 0.75) < 0.1)
     assert np.max(np.abs(result.state[:, 6:8])) < math.pi / 2
+    # and on the step itself (the paper's Fig. 12 move at once, as the mission flew it before):
+    from quadsym.sim.closed_loop import LoopConfig
+    from quadsym.sim.run_loop import initial_loop_state, run_loop
+
+    cfg = LoopConfig(_crazyflie(wn), "backstepping")
+    x0 = hover_state(cfg.design.vehicle, (-1.0, -1.0, 0.75))
+    states, commands = run_loop(cfg, initial_loop_state(cfg, x0, np.zeros(3)),
+                                np.tile([1.0, 1.0, 0.75, 0, 0, 0, 0, 0, 0], (800, 1)))
+    assert np.all(np.abs(states[:, 2] - 0.75) < 0.1)  # before: |F_d| climbed, or the vehicle tumbled
+    assert np.max(np.abs(states[:, 6:8])) < math.pi / 2 and np.all(np.cos(states[:, 6]) * np.cos(states[:, 7]) > 0)
+    assert np.linalg.norm(states[-1, 0:3] - [1.0, 1.0, 0.75]) < 0.05
 
 
 def test_tilt_clip_keeps_the_vertical_force():
@@ -272,3 +283,58 @@ def test_pid_and_backstepping_err_percent_agree():
         err = {c: scenario_metrics(simulate(design, scenario, c), scenario)["err_percent"]
                for c in ("pid", "backstepping")}
         assert abs(err["pid"] - err["backstepping"]) <= bound * err["backstepping"], (scenario, err)
+
+
+@pytest.mark.parametrize("controller", ["pid", "backstepping"])
+def test_integrator_unwinds_off_a_limit_and_holds_into_it(controller):
+    """One-sided conditional integration on the thrust limits (and the exact law's f_z floor): at the upper
+    limit (a 15 m/s^2 climb demanded) the z integrator may fall but not rise; at the lower one (-15 m/s^2)
+    it may rise but not fall. "Hold while clipped" held both, so a wound-up integrator never unwound."""
+    from quadsym.export.functions import STATUS_BITS, export_functions, outer_vector
+    from quadsym.sim.closed_loop import LoopConfig
+    from quadsym.sim.run_loop import previous_reference
+
+    cfg = LoopConfig(preset("ardrone2"), controller)
+    outer, prm = export_functions(cfg)["outer"], outer_vector(cfg)
+    integ = np.zeros(3)
+    for accel, limit in ((15.0, "upper"), (-15.0, "lower")):
+        for offset in (-0.1, 0.1):  # the vehicle above (e_z < 0) or below (e_z > 0) the reference
+            ref = np.array([0, 0, 0.75, 0, 0, 0, 0, 0, accel])
+            meas = np.array([0, 0, 0.75 - offset, 0, 0, 0])
+            before = previous_reference(ref, 1.0 / cfg.rate)  # no jump: only the integration moves sigma
+            cmd, integ_next, status, _ = outer(meas, ref, integ, before, 1.0, prm, 1.0 / cfg.rate, 0.0)  # dt = T, psi_d = 0
+            status, dz = int(float(status)), float(np.array(integ_next).ravel()[2] - integ[2])
+            flagged = status & (STATUS_BITS["thrust"] | STATUS_BITS["fz_floor"])
+            assert flagged, (accel, offset)
+            off_the_limit = (limit == "upper" and offset < 0) or (limit == "lower" and offset > 0)
+            if off_the_limit:  # one period of integration: T |r| or T |e|, of the order of 1e-3
+                assert abs(dz) > 1e-4 and np.sign(dz) == np.sign(offset), (accel, offset, dz)
+            else:  # held (up to the rounding of the zero jump estimate)
+                assert abs(dz) < 1e-12, (accel, offset, dz)
+
+
+def test_failed_flight_is_marked_in_its_figures(tmp_path):
+    """The flight figures of a failed flight say FAILED and mark where each failure began."""
+    from matplotlib.figure import Figure
+
+    from quadsym.outputs import plots
+
+    result = simulate(preset("ardrone2").with_overrides(wn=(6.0,) * 3, zeta=(0.2,) * 3), "circle", "pid")
+    assert result.failed
+    titles, lines = [], []
+    original = Figure.savefig
+
+    def spy(fig, path, **kwargs):
+        for ax in fig.axes:
+            titles.append(ax.get_title())
+            lines.extend(line.get_xdata()[0] for line in ax.get_lines() if line.get_linestyle() == ":")
+        return original(fig, path, **kwargs)
+
+    Figure.savefig = spy
+    try:
+        plots.flight_plots(result, "circle", tmp_path / "a.png", tmp_path / "b.png")
+    finally:
+        Figure.savefig = original
+    assert any("FAILED" in title for title in titles)
+    for failure in result.failures:
+        assert failure.t in lines
