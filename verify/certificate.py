@@ -6,6 +6,7 @@
 
 import json
 import math
+from functools import lru_cache
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -102,6 +103,15 @@ def _finite(value):
     return value
 
 
+@lru_cache(maxsize=1)
+def _error_dynamics():
+    """The batched Lyapunov check of (12), once per process: it does not depend on the design, and
+    ``quadsym tune`` certifies several designs in a row."""
+    from .lyapunov import check_error_dynamics
+
+    return check_error_dynamics()
+
+
 def _claim(name, value, bound, relation="<="):
     passed = value <= bound if relation == "<=" else value >= bound
     return Claim(name, bool(passed and math.isfinite(value)), float(value), float(bound), relation)
@@ -178,7 +188,7 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim
 
     from . import margins as mg
     from .full_loop import full_loop_poles, inner_model_loop_poles, sampled_loop_poles
-    from .lyapunov import along_flight, check_error_dynamics
+    from .lyapunov import along_flight
 
     from numbers import Real
 
@@ -201,7 +211,7 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim
     claims = _Reported(on_claim)
     claims.extend(check_roots(gains))
 
-    lyap = check_error_dynamics()
+    lyap = dict(_error_dynamics())  # a copy: the details are the caller's
     claims.append(_claim("error dynamics (12): L of (46) never increases (largest relative step increase)",
                          lyap["max_increase"], 1e-12))
     claims.append(_claim("error dynamics (12): L_dot = -r^T (P1 K_r/m) r (largest relative error)",
@@ -260,9 +270,9 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim
     figures = {"full": full, "sampled": sampled, "gains": gains, "loops": loops}
     if fly:
         from quadsym.sim.scenario_metrics import scenario_metrics
-        from quadsym.missions.mission import simulate
-
-        if not builtin:
+        if builtin:
+            from quadsym.missions.mission import simulate
+        else:
             from quadsym.missions.inner_mission import simulate_inner as simulate
 
         tilts = {}

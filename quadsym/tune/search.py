@@ -13,7 +13,6 @@
    or :class:`NoFeasibleDesign` names the binding constraint.
 """
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
