@@ -22,9 +22,6 @@ from quadsym.design.params import AXES, STANDARD_GRAVITY, AxisDesign, Design, Ve
 from quadsym.laws.pid import integrator_initial_condition, pid_function
 from quadsym.design.presets import preset, preset_names
 from quadsym.laws.tracker_params import tracker_parameters
-from quadsym.controller.controller import Controller
-from quadsym.controller.c_controller import CController
-from quadsym.controller.types import Command, Flags, Setpoint, State
 
 
 __all__ = [
@@ -65,6 +62,12 @@ __all__ = [
 
 #: Public names imported on first use (module, attribute), so that ``import quadsym`` stays cheap.
 _LAZY = {
+    "Controller": ("quadsym.controller.controller", "Controller"),
+    "CController": ("quadsym.controller.c_controller", "CController"),
+    "Command": ("quadsym.controller.types", "Command"),
+    "Flags": ("quadsym.controller.types", "Flags"),
+    "Setpoint": ("quadsym.controller.types", "Setpoint"),
+    "State": ("quadsym.controller.types", "State"),
     "simulate": ("quadsym.missions.mission", "simulate"),
     "SimulationResult": ("quadsym.missions.mission", "SimulationResult"),
     "Faults": ("quadsym.sim.faults", "Faults"),

@@ -16,9 +16,8 @@ import sys
 
 from quadsym.cli import campaign, export_c, gains, identify, simulate, tune, verify
 from quadsym.common import progress
-from quadsym.common.errors import QuadsymError
+from quadsym.common.errors import CompileError, QuadsymError
 from quadsym.common.parsing import CommandParser
-from quadsym.sim.compile import CompileError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 

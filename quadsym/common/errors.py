@@ -5,7 +5,7 @@ already catch ``ValueError`` keep working, and the CLI turns each into one line
 on stderr and exit code 2.
 """
 
-__all__ = ["QuadsymError", "ParameterError", "DesignFileError", "UnknownPresetError", "OutputExistsError"]
+__all__ = ["QuadsymError", "ParameterError", "DesignFileError", "UnknownPresetError", "OutputExistsError", "CompileError"]
 
 
 class QuadsymError(ValueError):
@@ -54,3 +54,7 @@ class UnknownPresetError(QuadsymError):
 
 class OutputExistsError(QuadsymError):
     """An output file exists already and overwriting was not allowed."""
+
+
+class CompileError(RuntimeError):
+    """The C compiler failed or is missing (an environment problem, not bad input)."""

@@ -18,13 +18,11 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+from quadsym.common.errors import CompileError
+
 __all__ = ["CompileError", "cache_directory", "compile_function", "compiler_available", "compile_by_key"]
 
 _FLAGS = ("-O3", "-fPIC", "-shared", "-std=c99")
-
-
-class CompileError(RuntimeError):
-    """The C compiler failed or is missing."""
 
 
 def cache_directory():
