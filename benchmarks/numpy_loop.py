@@ -96,7 +96,11 @@ class NumpyLoop:
         e = ref[0:3] - x[0:3]
         e_dot = ref[3:6] - x[3:6]
         acc = ref[6:9] + self.g * (self.p * e + self.dg * e_dot + self.i * sigma)
-        theta_raw, phi_raw = acc[0] / self.g, -acc[1] / self.g  # psi = 0
+        # psi = 0: the attitude that gives the horizontal acceleration a_x, a_y under the vertical force
+        # m (g + the reference's vertical acceleration), that kept at least a tenth of g
+        vertical = max(self.g + ref[8], 0.1 * self.g)
+        theta_raw = math.atan2(acc[0], vertical)
+        phi_raw = math.atan2(-acc[1] * math.cos(theta_raw), vertical)
         theta_d = min(max(theta_raw, -self.tilt), self.tilt)
         phi_d = min(max(phi_raw, -self.tilt), self.tilt)
         # the vertical force m (g + a_z) kept at the clipped attitude

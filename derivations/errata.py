@@ -228,13 +228,13 @@ ERRATA = (
             "grows with lambda: between goal points xi_dot_d = 0, so D acts on the measured velocity, and the "
             "step loop from m s^2 X = u is X/X_d = lam (2 zeta wn s + wn^2)/((s + lam)(s^2 + 2 zeta wn s + wn^2)): "
             "2.7 / 8.5 / 15.5 % (x axis) for lambda = zeta wn / 1.0 / 1.5; on the 2.83 m step of Fig. 12 "
-            "0.058 / 0.226 / 0.412 m by the linear loop with the designed attitude PID, 0.053 / 0.219 / 0.410 m "
+            "0.058 / 0.226 / 0.412 m by the linear loop with the designed attitude PID, 0.059 / 0.229 / 0.428 m "
             "simulated. The PID as printed, integrating e alone, with D on the measured velocity as flown, has "
             "X/X_d = (gP s + gI)/(s^3 + gD s^2 + gP s + gI) and overshoots a step by 36.5 % (x; 36.9 % y), not "
             "'about 30 %' (29.4 % is the loop with D on the error, (gD s^2 + gP s + gI)/(...), which is not how "
             "it is flown); on the 2.83 m step: 1.04 m linear (perfect attitude), 0.98 m linear with the attitude "
-            "PID, 0.972 m simulated without the tilt limit and 0.908 m with it. The tilt limit (pi/6, integrator "
-            "held while clipped) makes the large step's overshoot smaller, not worse"
+            "PID, 1.004 m simulated. The pi/6 tilt limit does not act on that step: the attitude flown for the "
+            "PID's acceleration (atan2(a, g), quadsym.laws.equations.pid_flown_attitude) is 0.508 rad at the step"
         ),
         why=(
             "int r is continuous across a reference jump while e + lambda int e jumps with it, so after a jump the "
@@ -242,9 +242,9 @@ ERRATA = (
             "the double integrator with the PID as flown and, for the compensated PID, again from the error "
             "dynamics (12)-(14); the overshoots come from those closed forms (python-control step_info), "
             "independently of the simulator. The simulated way-point overshoot agrees with the linear loop (outer PID "
-            "and designed attitude PID) within 0.012 m for the derived PID at each lambda and within 0.02 m for "
-            "the printed one without the tilt limit; the linear loop leaves out the motor lag, the 100 Hz hold "
-            "and the tilt limit."
+            "and designed attitude PID) within 5 % (1.5 to 3.9 %) for the derived PID at each lambda and for the "
+            "printed one; the linear loop leaves out the motor lag, the 100 Hz hold and the attitude loop at "
+            "large angles (the vehicle reaches 0.56-0.63 rad on these steps)."
         ),
         tests=("tests/test_scenarios.py::test_printed_pid_overshoots_goal_points_and_compensated_does_not",
                "tests/test_closed_loop.py::test_pid_reference_jump_compensation_matches_backstepping",
@@ -252,7 +252,7 @@ ERRATA = (
                "tests/test_errata_more.py::test_derived_step_loop_equals_backstepping_error_dynamics",
                "tests/test_errata_more.py::test_flown_waypoint_reference_has_no_velocity",
                "tests/test_errata_more.py::test_printed_pid_step_overshoot_is_36_5_percent",
-               "tests/test_errata_more.py::test_tilt_limit_reduces_the_printed_pid_overshoot",
+               "tests/test_errata_more.py::test_printed_pid_step_as_flown",
                "tests/test_errata_more.py::test_derived_pid_overshoot_depends_on_lambda",
                "tests/test_errata_more.py::test_derived_step_overshoot_grows_with_lambda"),
         where="quadsym/sim/closed_loop.py (reference_jumps); derivations/step_response.py",

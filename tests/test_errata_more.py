@@ -173,6 +173,11 @@ def test_err_percent_depends_on_the_origin():
 
 # ---------------------------------------------------------------- Sec. 8.2 (erratum 12)
 
+#: Relative tolerance of the simulated way-point overshoot against the linear loop (outer PID + designed
+#: attitude PID): the linear model leaves out the motor lag, the 100 Hz zero-order hold and the attitude loop
+#: at large angles (the vehicle reaches 0.56-0.63 rad on these steps). Measured: 1.5 % to 3.9 %.
+OVERSHOOT_TOLERANCE = 0.05
+
 #: The steps of Fig. 12: (0, 0) -> (-1, -1) -> (1, 1) at 0.75 m; the larger is 2 sqrt(2) m.
 LARGE_STEP = 2 * math.sqrt(2)
 
@@ -252,24 +257,23 @@ def _predicted_overshoot(design, kind, with_attitude=True, step=LARGE_STEP):
     return float(step * max((0.5 * (responses[0] + responses[1])).max() - 1.0, 0.0))
 
 
-def test_tilt_limit_reduces_the_printed_pid_overshoot():
-    """Simulated: 0.972 m without the tilt limit, 0.908 m with it; the linear loop predicts 0.98 m (no limit)."""
+def test_printed_pid_step_as_flown():
+    """Simulated 1.004 m; the linear loop predicts 0.981 m with the attitude PID, 1.04 m with a perfect attitude.
+
+    The pi/6 tilt limit does not act on this step: the flown attitude of the PID's acceleration,
+    atan2(g P |e|, g) = atan(0.2785 * 2) = 0.508 rad at the step, stays inside it (the small-angle
+    (22)-(23), g P |e| / g = 0.557 rad, was clipped: 0.908 m with the limit and 0.972 m without)."""
     design = preset("ardrone2")
     limited = scenario_metrics(simulate(design, "waypoints_step", "pid", reference_jumps="ignore"), "waypoints_step")
     free = scenario_metrics(simulate(design, "waypoints_step", "pid", reference_jumps="ignore", tilt_limit=None),
                             "waypoints_step")
-    assert limited["overshoot_m"] == pytest.approx(0.908, abs=0.005)
-    assert free["overshoot_m"] == pytest.approx(0.972, abs=0.005)
-    assert limited["overshoot_m"] < free["overshoot_m"] - 0.05  # the limit makes it smaller, not worse
+    assert math.atan(0.2785 * 2.0) < math.pi / 6 < 0.2785 * 2.0
+    assert limited["overshoot_m"] == pytest.approx(free["overshoot_m"], abs=1e-9)  # the limit does not act
+    assert limited["overshoot_m"] == pytest.approx(1.004, abs=0.005)
     predicted = _predicted_overshoot(design, "printed")
     assert predicted == pytest.approx(0.981, abs=0.005)
-    assert free["overshoot_m"] == pytest.approx(predicted, abs=0.02)
+    assert free["overshoot_m"] == pytest.approx(predicted, rel=OVERSHOOT_TOLERANCE)
     assert _predicted_overshoot(design, "printed", with_attitude=False) == pytest.approx(0.366 * LARGE_STEP, abs=0.005)
-
-
-#: Tolerance of the simulated way-point overshoot against the linear loop (outer PID + designed attitude PID):
-#: the linear model leaves out the motor lag, the 100 Hz zero-order hold, the tilt limit and sin(theta) ~ theta.
-OVERSHOOT_TOLERANCE_M = 0.012
 
 
 @pytest.mark.parametrize("lam", [None, 1.0, 1.5], ids=["zeta_wn", "1.0", "1.5"])
@@ -279,8 +283,8 @@ def test_derived_pid_overshoot_depends_on_lambda(lam):
     design = base if lam is None else base.with_overrides(lam=[lam] * 3)
     simulated = scenario_metrics(simulate(design, "waypoints_step", "pid"), "waypoints_step")["overshoot_m"]
     predicted = _predicted_overshoot(design, "derived")
-    assert simulated == pytest.approx(predicted, abs=OVERSHOOT_TOLERANCE_M)
-    expected = {None: (0.053, 0.058, 0.074), 1.0: (0.219, 0.226, 0.254), 1.5: (0.410, 0.412, 0.449)}[lam]
+    assert simulated == pytest.approx(predicted, rel=OVERSHOOT_TOLERANCE)
+    expected = {None: (0.059, 0.058, 0.074), 1.0: (0.229, 0.226, 0.254), 1.5: (0.428, 0.412, 0.449)}[lam]
     assert simulated == pytest.approx(expected[0], abs=0.005)
     assert predicted == pytest.approx(expected[1], abs=0.005)
     assert _predicted_overshoot(design, "derived", with_attitude=False) == pytest.approx(expected[2], abs=0.005)

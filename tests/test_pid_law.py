@@ -111,3 +111,30 @@ def test_printed_body_frame_error_is_not_the_derived_law(rng):
     np.testing.assert_allclose(printed(0.0, 0.0), level, rtol=1e-12)
     tilted = printed(0.3, 0.2)
     assert np.max(np.abs(tilted - level)) > 1e-2
+
+
+def test_flown_attitude_realises_the_acceleration_and_expands_to_22_23(rng):
+    """pid_flown_attitude, checked against the rigid-body rotation (4) and not against its own formula: at
+    its (phi_d, theta_d) a thrust whose vertical share is m v gives exactly the horizontal acceleration
+    (a_x, a_y) asked for, at any yaw and v; at v = g, to first order in a / g, it is the small-angle
+    (22)-(23), which over-accelerates by g tan(a_x / g) - a_x at a tilt."""
+    from quadsym.laws import equations as eq
+    from quadsym.laws.backend import casadi_ops
+
+    ops, g = casadi_ops(), 9.80665  # on numbers, CasADi's operations return numbers
+    for _ in range(200):
+        acc = rng.uniform(-6.0, 6.0, 3)
+        psi, vertical = rng.uniform(-np.pi, np.pi), rng.uniform(1.0, 20.0)
+        phi, theta = (float(v) for v in eq.pid_flown_attitude(ops, acc, psi, vertical))
+        R = np.array(eq.rotation_matrix(ops, phi, theta, psi), dtype=float)  # Earth to body
+        thrust_dir = R.T @ np.array([0.0, 0.0, 1.0])  # the body z axis in the Earth frame
+        realised = vertical * thrust_dir / thrust_dir[2]  # vertical share m v, per unit mass
+        np.testing.assert_allclose(realised[0:2], acc[0:2], rtol=0, atol=1e-12)
+    small = np.array([1e-4, -2e-4, 0.0])
+    for psi in (0.0, 0.7):
+        phi, theta = (float(v) for v in eq.pid_flown_attitude(ops, small, psi, g))
+        phi_s, theta_s = (float(v) for v in eq.pid_attitude(ops, small, psi, 1.0, g)[0:2])
+        assert abs(phi - phi_s) < 1e-11 and abs(theta - theta_s) < 1e-11
+    # and the small-angle form does over-accelerate: 2 m/s^2 asked, g tan(2 / g) flown
+    _, theta_s, _, _ = eq.pid_attitude(ops, [2.0, 0.0, 0.0], 0.0, 1.0, g)
+    assert g * np.tan(float(theta_s)) - 2.0 > 0.02

@@ -539,6 +539,9 @@ def test_outer_law_never_exceeds_its_tilt_and_thrust_limits(design, controller, 
     rho = integ_next if controller == "backstepping" else (r[0:3] - np.array(meas[0:3])) + lam * integ_next
     force = ki * rho
     horizontal = m * g * math.tan(tilt)
-    scale = 1e-9 * (abs(force) + horizontal + thrust_max)
+    # rho = e + lambda sigma cancels: e.g. e = 903 m against lambda sigma = -903 m leaves rounding of 903 eps,
+    # which K_i multiplies; the slack is that rounding, beside the relative 1e-9
+    cancelled = ki * (np.abs(r[0:3] - np.array(meas[0:3])) + np.abs(lam * integ_next))
+    scale = 1e-9 * (abs(force) + horizontal + thrust_max) + 16 * EPS * cancelled
     assert np.all(np.abs(force[0:2]) <= horizontal + scale[0:2])
     assert thrust_min - m * g - scale[2] <= force[2] <= thrust_max - m * g + scale[2]

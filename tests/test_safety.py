@@ -273,13 +273,15 @@ def test_jump_estimate_is_third_order_on_a_smooth_path():
 
 
 def test_pid_and_backstepping_err_percent_agree():
-    """Before: 1.16 % (circle) and 0.90 % (figure-8) apart on the default design; now within 0.5 % and 0.3 %.
-    What is left is the PID's small-angle attitude (22)-(23): with theta_d = atan2(a_x, g + a_z) (measured
-    while developing) they are 0.12 % and 0.05 % apart."""
+    """Before: 1.16 % (circle) and 0.90 % (figure-8) apart on the default design; now within 0.3 % on both.
+    The jump estimate's T^2 xi_dd / 2 took the circle to 0.39 %; what was left there was the PID's small-angle
+    attitude (22)-(23), which over-tilts (g tan(a / g) > a), and the flown attitude of pid_flown_attitude
+    removes it. The backstepping law is the reference: it is a different law, derived without the small-angle
+    step, so agreement is not the PID agreeing with itself."""
     from quadsym.sim.scenario_metrics import scenario_metrics
 
     design = preset("ardrone2")
-    for scenario, bound in (("circle", 0.005), ("figure8", 0.003)):
+    for scenario, bound in (("circle", 0.003), ("figure8", 0.003)):
         err = {c: scenario_metrics(simulate(design, scenario, c), scenario)["err_percent"]
                for c in ("pid", "backstepping")}
         assert abs(err["pid"] - err["backstepping"]) <= bound * err["backstepping"], (scenario, err)

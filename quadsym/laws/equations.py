@@ -34,6 +34,7 @@ __all__ = [
     "desired_vertical_acceleration",
     "pid_acceleration",
     "pid_attitude",
+    "pid_flown_attitude",
 ]
 
 
@@ -395,3 +396,44 @@ def pid_attitude(ops, acc, psi, mass, gravity, altitude="pid"):
         raise ParameterError("altitude", altitude, "'pid' or 'paper'")
     w_d_dot = mu_d / mass - gravity  # (25)
     return phi_d, theta_d, mu_d, w_d_dot
+
+
+@shared_doc(**LAW_DOCS)
+def pid_flown_attitude(ops, acc, psi, vertical):
+    """The PID's roll and pitch as flown: (17)-(18) of the force m (a_x, a_y, v).
+
+    DEPARTURE from (22)-(23). The small-angle (22)-(23) set theta_d = a_x / g, which
+    tilts the vehicle to tan(theta_d) = tan(a_x / g) > a_x / g: at the tilt the
+    thrust's horizontal share is f_z tan(theta_d), so the flown acceleration
+    overshoots the PID's a_x by g tan(a_x / g) - a_x (1.4 % at a = 2 m/s^2; it
+    is what separated the PID from the backstepping law on a circle). The
+    attitude that realises a_x, a_y exactly is (17)-(18) of F = m (a_x, a_y, v),
+    v the vertical specific force the vehicle flies with. m cancels, so it is
+    mass-free like (22)-(23). The caller takes v = g + the reference's vertical
+    acceleration (floored), what a tracking vehicle's vertical force per mass is
+    whatever its mass: a_z itself would hold the z integrator's mass correction
+    and scale the horizontal loop by the mass error. At v = g the first-order
+    expansion in a / g is (22)-(23) exactly, so the linear models at hover and
+    the symbolic PID = backstepping derivation, which keep (22)-(23), are
+    unchanged (the tests check the expansion).
+
+    {{Parameters: ops}}
+    acc : sequence of 3 scalars
+        Earth-frame acceleration command a (m/s^2), from :func:`pid_acceleration`;
+        a_z is not used.
+    psi : scalar
+        Yaw the attitude is realised at (rad).
+    vertical : scalar
+        Vertical specific force v (m/s^2), > 0.
+
+    Returns
+    -------
+    phi_d, theta_d : scalar
+        Desired roll and pitch (rad), each inside (-pi/2, pi/2).
+    """
+    cp, sp = ops.cos(psi), ops.sin(psi)
+    forward = acc[0] * cp + acc[1] * sp
+    theta_d = ops.atan2(forward, vertical)  # (17) with f_z = m v
+    cos_theta = vertical / ops.sqrt(forward**2 + vertical**2)  # cos(atan2(forward, v)), as in inverse_kinematics
+    phi_d = ops.atan2(cos_theta * (acc[0] * sp - acc[1] * cp), vertical)  # (18)
+    return phi_d, theta_d

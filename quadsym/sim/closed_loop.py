@@ -34,6 +34,7 @@ from functools import lru_cache
 from quadsym.laws.attitude import attitude_pid, desired_body_rates
 from quadsym.laws.mixer import exact_mixer, linear_mixer, torque_gains
 from quadsym.laws.rotors import net_speed_increment
+from quadsym.laws import equations as eq
 from quadsym.laws.backend import casadi_ops
 from quadsym.laws.backstepping import backstepping_function
 from quadsym.common.errors import ParameterError
@@ -326,6 +327,12 @@ def _outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
         out = pid_function("pid")(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
                                   xi_ddot_d=xi_ddot_d, sigma=integ, psi=psi_d, **law)
         rate_of_integral = out["sigma_dot"]
+        # DEPARTURE from (22)-(23): the attitude that realises the PID's a_x, a_y (pid_flown_attitude) at the
+        # vertical specific force of the reference, g + xi_dd_d,z, floored as the exact law floors f_z
+        out = dict(out)
+        vertical = ca.fmax(q["g"] + xi_ddot_d[2], DEFAULT_FZ_MIN_RATIO * q["g"])
+        out["phi_d"], out["theta_d"] = eq.pid_flown_attitude(casadi_ops(), ca.vertsplit(out["acc_cmd"]), psi_d,
+                                                             vertical)
     phi_d, theta_d = out["phi_d"], out["theta_d"]
     hold = ca.SX.ones(3)
     if cfg.tilt_limit is not None:
