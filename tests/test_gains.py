@@ -63,9 +63,12 @@ def _matching_distance(got, want):
 
 
 def test_default_lambda_sits_under_the_pair():
-    """With the default lam the three roots share the real part -zeta wn (zeta < 1)."""
+    """With the default lam the three roots share the real part -zeta wn (zeta < 1): each preset's axes, lam reset."""
     for name in preset_names():
-        for g in design_gains(preset(name)).axes.values():
+        base = preset(name)
+        design = base.with_overrides(zeta=[base.axes[a].damping_ratio for a in ("x", "y", "z")])  # lam: default
+        for g in design_gains(design).axes.values():
+            assert g.lam == pytest.approx(default_lam(g.natural_frequency, g.damping_ratio))
             assert all(z.real == pytest.approx(-g.damping_ratio * g.natural_frequency, rel=1e-9) for z in g.roots)
     assert default_lam(2.0, 2.0) == pytest.approx(2.0 * (2.0 - math.sqrt(3.0)))
 

@@ -1,19 +1,11 @@
 """quadsym's law flown in RotorPy 3 (issue #12), against RotorPy's SE3Control in the same run.
 
-The vehicle is RotorPy's Crazyflie; the quadsym design is that vehicle (``design_from_rotorpy``,
-its inertia accepted within the triangle tolerance) with wn = 4 rad/s on every axis. Measured (this
-file's flights, RMS position error over the flight):
-
-| trajectory | SE3Control | quadsym PID | quadsym backstepping |
-|---|---:|---:|---:|
-| RotorPy circle (ThreeDCircularTraj, 10 s) | 0.0198 m | 0.0140 m | 0.0109 m |
-| hover at (0, 0, 1) from (0.5, -0.4, 0.7), 6 s | 0.2025 m | 0.1852 m | |
-| MinSnap through 5 waypoints, 5.7 s | 0.1340 m | | 0.1348 m |
-| circle with RotorPy's sinusoidal yaw, 10 s | 0.0207 m | 0.0163 m | |
-
-``pytest -s`` prints them again. quadsym's default crazyflie preset
-(wn = 2 rad/s, mass 27 g against RotorPy's 30 g) flies the same circle at about 3 x SE3Control's
-RMS: the design, not the adapter, sets that (see the report of issue #12).
+The vehicle is RotorPy's Crazyflie; the quadsym design is that vehicle (``design_from_rotorpy``, its
+inertia accepted within the triangle tolerance) with the default crazyflie design's axes (the
+preset's, from ``quadsym tune``). ``pytest -s`` prints the RMS position errors of each flight; the
+circle's are in the report of issue #12. The earlier preset (wn = 2 rad/s, zeta = 0.7 on every axis)
+flew the circle at 1.14 x SE3Control's RMS; ``test_earlier_preset_missed_the_bound`` keeps that
+measurement.
 """
 
 import math
@@ -40,8 +32,7 @@ from quadsym.integrations.rotorpy import RotorPyController, design_from_rotorpy 
 @pytest.fixture(scope="module")
 def design():
     with pytest.warns(InertiaWarning):
-        base = design_from_rotorpy(quad_params)
-    return base.with_overrides(wn=4.0)
+        return design_from_rotorpy(quad_params)
 
 
 def fly(controller, trajectory, t_final, start=None):
@@ -77,6 +68,14 @@ def test_circle_tracks_within_1_1_of_se3control(circle, law):
     assert rms(circle[law]) <= 1.1 * rms(circle["se3"])
 
 
+def test_earlier_preset_missed_the_bound(design, circle):
+    """Why the crazyflie preset changed: its earlier axes (wn 2, zeta 0.7) fly the circle above 1.1 x."""
+    earlier = design.with_overrides(wn=2.0, zeta=0.7)
+    flown = rms(fly(RotorPyController(earlier, law="backstepping"), ThreeDCircularTraj(), 10.0))
+    print(f"circle RMS, earlier preset: SE3Control {rms(circle['se3']):.4f} m, quadsym {flown:.4f} m")
+    assert flown > 1.1 * rms(circle["se3"])
+
+
 def test_c_backend_flies_the_same_flight_bit_for_bit(circle):
     assert np.array_equal(circle["pid"]["state"]["x"], circle["pid-c"]["state"]["x"])
     assert np.array_equal(circle["pid"]["control"]["cmd_q"], circle["pid-c"]["control"]["cmd_q"])
@@ -93,15 +92,39 @@ def test_hover_with_offset(design):
     assert rms(ours) <= 1.1 * rms(se3)
 
 
-def test_minsnap(design):
+@pytest.fixture(scope="module")
+def minsnap():
     points = np.array([[0.0, 0.0, 1.0], [1.0, 0.5, 1.2], [0.0, 1.0, 1.0], [-1.0, 0.0, 0.8], [0.0, 0.0, 1.0]])
+
     def trajectory():
         return MinSnap(points, yaw_angles=np.zeros(len(points)), v_avg=1.0, verbose=False)
+
     duration = float(trajectory().t_keyframes[-1]) + 1.0
-    se3 = fly(SE3Control(quad_params), trajectory(), duration)
+    return trajectory, duration, fly(SE3Control(quad_params), trajectory(), duration)
+
+
+def test_minsnap_asks_more_tilt_than_pi_6(design, minsnap):
+    """The MinSnap's own acceleration needs atan(|a_h| / (g + a_z)) > pi/6 of tilt: at quadsym's default
+    tilt limit the flight is limit-bound (TILT flags), a limit SE3Control does not have."""
+    from quadsym import Flags
+
+    trajectory, duration, se3 = minsnap
+    acc = np.asarray(se3["flat"]["x_ddot"], dtype=float)
+    needed = np.arctan2(np.linalg.norm(acc[:, 0:2], axis=1), 9.81 + acc[:, 2]).max()
+    assert needed > math.pi / 6
     ours = fly(RotorPyController(design, law="backstepping"), trajectory(), duration)
-    print(f"MinSnap RMS: SE3Control {rms(se3):.4f} m, quadsym {rms(ours):.4f} m over {duration:.1f} s")
-    assert rms(ours) <= 1.5 * rms(se3)
+    flags = [Flags(int(f)) for f in ours["control"]["flags"]]
+    assert any(f & (Flags.TILT_X_LIMITED | Flags.TILT_Y_LIMITED) for f in flags)
+    print(f"MinSnap: tilt needed {needed:.3f} rad; RMS at pi/6 {rms(ours):.4f} m, SE3Control {rms(se3):.4f} m")
+
+
+@pytest.mark.parametrize("law", ["pid", "backstepping"])
+def test_minsnap(design, minsnap, law):
+    """With a pi/4 tilt limit (room for the 0.57 rad the trajectory asks), within 1.1 x SE3Control's RMS."""
+    trajectory, duration, se3 = minsnap
+    ours = fly(RotorPyController(design, law=law, tilt_limit=math.pi / 4), trajectory(), duration)
+    print(f"MinSnap RMS: SE3Control {rms(se3):.4f} m, quadsym {law} {rms(ours):.4f} m over {duration:.1f} s")
+    assert rms(ours) <= 1.1 * rms(se3)
 
 
 def _yaw_error(result):

@@ -135,9 +135,29 @@ def test_nlp_optimum_matches_a_brute_force_grid():
 
 
 # --- the search, validated ------------------------------------------------------------------------------------
+def earlier_crazyflie():
+    """The crazyflie preset before it took the tuned axes: wn 2 rad/s, zeta 0.7, lam = zeta wn on every axis."""
+    return preset("crazyflie").with_overrides(wn=2.0, zeta=0.7)
+
+
 @pytest.fixture(scope="module")
 def crazyflie_tuned():
-    return tune(preset("crazyflie"), rate=100.0, objective="decay", sweep_points=3)
+    return tune(earlier_crazyflie(), rate=100.0, objective="decay", sweep_points=3)
+
+
+def test_crazyflie_preset_is_the_tuned_design(crazyflie_tuned):
+    """quadsym.design.presets says the crazyflie's axes are what the tuner finds from the earlier preset: they are
+    (to the three decimals the preset keeps), or they lie between the start and the NLP optimum, as tune's
+    validation back-off puts them (fewer sweep points here than the CLI's 7)."""
+    shipped = preset("crazyflie")
+    for axis in ("x", "y", "z"):
+        got, want = crazyflie_tuned.tuned.axes[axis], shipped.axes[axis]
+        for field in ("natural_frequency", "damping_ratio", "lam"):
+            assert getattr(got, field) == pytest.approx(getattr(want, field), rel=0.1), (axis, field)
+    shipped_decay = claim_values(shipped, 100.0, fly=False)["values"]["decay"]
+    start_decay = crazyflie_tuned.objective_value("start")
+    assert shipped_decay >= start_decay * 1.2  # 1.37 -> 1.73 1/s with the CLI's sweep
+    assert shipped_decay == pytest.approx(crazyflie_tuned.objective_value("tuned"), rel=0.05)
 
 
 def test_tuned_crazyflie_is_certified_and_better(crazyflie_tuned, tmp_path):
@@ -160,7 +180,8 @@ def test_tuned_crazyflie_is_certified_and_better(crazyflie_tuned, tmp_path):
 
 
 def test_tuned_crazyflie_tracks_a_quarter_better(crazyflie_tuned):
-    """The issue's measure in quadsym's simulation: circle and figure-8 RMS <= 0.75 x the default design's."""
+    """The issue's measure in quadsym's simulation: circle and figure-8 RMS <= 0.75 x the design it started from
+    (the crazyflie preset of the time, earlier_crazyflie)."""
     start, tuned = crazyflie_tuned.start_claims["missions"], crazyflie_tuned.tuned_claims["missions"]
     for mission in ("circle", "figure8"):
         assert tuned[mission]["rms_error_m"] <= 0.75 * start[mission]["rms_error_m"], mission

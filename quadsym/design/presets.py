@@ -80,16 +80,20 @@ _CRAZYFLIE = Vehicle(
         "motor_time_constant": "ASSUMPTION: 30 ms for the 7 mm coreless motors",
     },
 )
-# Its certificate (quadsym verify --vehicle crazyflie) failed on the way-points while the missions stepped
-# from goal to goal: the attitude loop's step response took the vehicle to 1.04 rad against a 0.52 rad
-# command. The design is unchanged; the missions now move to each goal along a cubic segment
-# (quadsym.sim.trajectories.WAYPOINT_BLEND), and every claim holds (tests/test_safety.py).
-# ASSUMPTION: no identification of a Crazyflie attitude loop in the paper's sense exists;
-# wn = 2 rad/s keeps the outer loop several times slower than the Crazyflie's attitude loop
-# (tens of rad/s), and zeta = 0.7 is the usual compromise between overshoot and speed.
+# The axis designs are what `quadsym tune --vehicle crazyflie` (decay objective, 100 Hz, builtin attitude
+# loop, default constraints) found from the earlier preset wn = 2 rad/s, zeta = 0.7, lam = zeta wn on every
+# axis, rounded to three decimals: the slowest closed-loop pole's decay rate from 1.37 to 1.73 1/s, x and y
+# bound by the pi/6 tilt on the figure-8, z by the sampled loop's tolerance (tests/test_tune.py tunes from
+# that earlier design and checks the result). The earlier design flew RotorPy's circle at 1.14 x the RMS
+# error of RotorPy's SE3Control; this one at well under 1.1 x (tests/test_rotorpy.py).
+# ASSUMPTION: the tuner's model of the attitude loop (quadsym's own, below) stands for the Crazyflie's;
+# with an identified attitude loop, tune the design file that holds it (quadsym identify, quadsym tune).
+# Its certificate holds on every mission (tests/test_safety.py), the way-points moving along cubic segments.
 _CRAZYFLIE_DESIGN = Design(
     _CRAZYFLIE,
-    **{axis: AxisDesign(2.0, 0.7, axis=axis) for axis in AXES},
+    x=AxisDesign(2.686, 0.665, 2.049, axis="x"),
+    y=AxisDesign(2.686, 0.665, 2.049, axis="y"),
+    z=AxisDesign(3.350, 0.554, 2.387, axis="z"),
     name="crazyflie",
     # ASSUMPTION: the Crazyflie's attitude loop is fast (tens of rad/s); 20 rad/s keeps ten
     # times the outer loop's bandwidth and stays inside the 500 Hz inner rate.
