@@ -221,7 +221,8 @@ def outer_index(name):
 def _matched_output(ca, cfg, meas, ref, integ, q):
     """What the command is made of, per axis and affine in the integrator: it is matched across a retune.
 
-    PID: the tilt accelerations a_x/g, a_y/g and the thrust m (g + a_z) of (24)-(28); backstepping: the
+    PID: the tilt accelerations a_x/g, a_y/g (the flown attitude is a function of a_x, a_y and the reference)
+    and the thrust m (g + a_z) of (24)-(28); backstepping: the
     force F_d of (11). Equal values give equal commands at any yaw (the yaw only rotates them).
     """
     if cfg.controller == "backstepping":

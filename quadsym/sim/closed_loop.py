@@ -369,7 +369,8 @@ def _outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
     cmd = ca.vertcat(phi_d, theta_d, psi_d, clipped, w_d_dot)
     # one-sided conditional integration: on a limit, integrate only what moves the command off it. theta_d
     # grows with the x integrator, phi_d falls with the y one (psi_d = 0: phi_d = atan2(-f_y cos theta, f_z),
-    # for the PID -a_y/g), the thrust grows with the z one; the exact law's f_z floor is a lower limit too
+    # for the PID atan2(-a_y cos theta, v) of pid_flown_attitude), the thrust grows with the z one; the exact
+    # law's f_z floor is a lower limit too
     r = rate_of_integral
     allowed = [1, 1, 1]
     if cfg.tilt_limit is not None:
