@@ -5,10 +5,12 @@ trigonometric calls). Also reported: a hand-written step with cos(atan x) = 1/sq
 and the software-in-the-loop real-time factor of the export's ``quadsym_sil`` on the 12.6 s figure-8
 (500 Hz inner loop and plant, 100 Hz outer), simulated seconds / wall seconds of the whole process.
 
-    python benchmarks/bench_c_step.py [--repeats N] [--passes N] [--sil-repeats N] [--cc CC]
+    python benchmarks/bench_c_step.py [--repeats N] [--passes N] [--sil-repeats N] [--cc CC] [--check-only]
 
 The harness (``benchmarks/c/bench_harness.c``) first checks that the hand-written steps agree with the
-generated one on every input to 1e-12 and fails otherwise.
+generated one on every input, every output (cmd, integ_next, status, prev_ref_next), to 1e-12 and fails
+otherwise; it prints how many inputs took each branch (tilt, thrust, f_z floor, disarmed, setpoint envelope,
+ground, integrator bounds). ``--check-only`` runs that check alone (no timing, no SIL): exit 0 if it passes.
 """
 
 import argparse
@@ -44,6 +46,8 @@ def main(argv=None):
     parser.add_argument("--passes", type=int, default=50, help="passes over the 4096 inputs per repetition")
     parser.add_argument("--sil-repeats", type=int, default=7, help="timed runs of quadsym_sil (median)")
     parser.add_argument("--cc", default="cc")
+    parser.add_argument("--check-only", action="store_true",
+                        help="only check the hand-written steps against the generated one (no timing, no SIL)")
     args = parser.parse_args(argv)
     design = preset("ardrone2")
     cfg = LoopConfig(design, "backstepping")
@@ -55,8 +59,12 @@ def main(argv=None):
         _run([args.cc, "-O2", *STRICT_FLAGS, "-I", export, HARNESS, HANDWRITTEN,
               *(export / name for name in ("quadsym_generated.c", "quadsym_controller.c", "quadsym_plant.c", "quadsym_sil.c")),
               "-lm", "-o", binary], "compiling the harness")
-        out = _run([binary, args.passes, args.repeats, *(repr(float(v)) for v in prm)], "the harness").stdout
+        values = [repr(float(v)) for v in prm]
         print(f"outer step, design {design.name}, law backstepping, double, {args.cc} -O2 {' '.join(STRICT_FLAGS)}")
+        if args.check_only:
+            print(_run([binary, "check", *values], "the harness check").stdout.rstrip())
+            return 0
+        out = _run([binary, args.passes, args.repeats, *values], "the harness").stdout
         print(out.rstrip())
         match = re.search(r"^RESULT (.*)$", out, re.MULTILINE)
         if not match:
