@@ -19,16 +19,16 @@
  *     (status 0x200);
  *  2. (8), (9), (11): e = xi_d - xi, r = e_dot + lam e, F_d; f_z floored at fz_min (status 8);
  *  3. (17)-(20): theta_d, phi_d, mu_d, w_d_dot;
- *  4. tilt clip of phi_d and theta_d to +-tilt; an Earth axis whose angle is clipped holds its integrator
- *     and sets its status bit (at psi_d = 0 theta_d takes x and phi_d y; yawed, each angle takes both axes
- *     but those whose weight cos psi_d or sin psi_d is below 1e-9). After a clip the thrust keeps the
- *     vertical force: mu = f_z / (cos phi_d cos theta_d) at the clipped angles (altitude first);
+ *  4. tilt clip of phi_d and theta_d to +-tilt; an Earth axis an angle of which is clipped holds its
+ *     integrator and sets its status bit (at psi_d = 0 theta_d takes x and phi_d y; yawed, each angle takes
+ *     both axes, but none whose weight |cos psi_d| or |sin psi_d| is below 1e-9). After a clip the thrust
+ *     keeps the vertical force: mu = f_z / (cos phi_d cos theta_d) at the clipped angles (altitude first);
  *  5. thrust clip to [thrust_min, thrust_max] (status 4); w_d_dot of (20) shifted by (mu clipped - mu_d) / m;
  *  6. integrator (rho_dot = r): z one-sided, not while the thrust is above thrust_max with r_z > 0 nor
  *     below thrust_min (or f_z floored) with r_z < 0; grounded (z <= 0.01 m, thrust <= m g) x and y hold
  *     and z only integrates up; rho += armed dt r;
- *  7. armed and not grounded: rho clamped to K_i rho within +-m g tan(tilt) on x and y and within
- *     [thrust_min - m g, thrust_max - m g] on z.
+ *  7. armed and not grounded: rho clamped so that K_i rho stays within +-m g tan(tilt) on x and y and
+ *     within [thrust_min - m g, thrust_max - m g] on z.
  *
  * handwritten_step is the straightforward transcription of the paper: (11), then (17)-(20) with their
  * trigonometric calls as printed (cos psi_d, sin psi_d, two atan2, cos theta_d, cos phi_d, and cos of the
@@ -90,26 +90,27 @@ static inline void desired_force(const double meas[6], const double xi_d[3], con
 
 static inline double clip(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
-/* 5-7: thrust clip, w_d_dot, integrator and its bounds, status; the angles are the clipped ones, mu the
- * thrust after the tilt clip, mu_d and w_d_dot those of (19)-(20), hold_x/hold_y 0 where a tilt is clipped */
-static inline void thrust_and_integrator(const double meas[6], const double xi_d[3], const double integ[3],
-                                         double armed, const double prm[28], double dt, double phi_d,
-                                         double theta_d, double psi_d, double mu_d, double mu, double w_d_dot,
-                                         int fz_floor, int hold_x, int hold_y, int bad, const double r[3],
-                                         double cmd[5], double integ_next[3], double *status,
-                                         double prev_ref_next[3]) {
-    const double m = prm[P_M], g = prm[P_G], mg = m * g;
-    const double t_min = prm[P_THRUST_MIN], t_max = prm[P_THRUST_MAX];
-    const double mu_c = clip(mu, t_min, t_max);
-    const int thrust_high = mu > t_max, thrust_low = mu < t_min;
-    const int grounded = meas[2] <= GROUND_HEIGHT && mu_c <= mg;
-    const double step = armed * dt;
-    int allow_z = !((thrust_high && r[2] > 0.0) || ((thrust_low || fz_floor) && r[2] < 0.0));
+/* 5: the command, with the thrust clip; mu is the thrust after the tilt clip, mu_d and w_d_dot those of
+ * (19)-(20); returns the clipped thrust */
+static inline double command(double phi_d, double theta_d, double psi_d, double mu_d, double mu, double w_d_dot,
+                             const double prm[28], double cmd[5]) {
+    const double mu_c = clip(mu, prm[P_THRUST_MIN], prm[P_THRUST_MAX]);
     cmd[0] = phi_d;
     cmd[1] = theta_d;
     cmd[2] = psi_d;
     cmd[3] = mu_c;
-    cmd[4] = w_d_dot + (mu_c - mu_d) / m;
+    cmd[4] = w_d_dot + (mu_c - mu_d) / prm[P_M];
+    return mu_c;
+}
+
+/* 6-7: the integrator after the step and its bounds; hold_x/hold_y 0 where a tilt is clipped */
+static inline void integrator(const double meas[6], const double integ[3], double armed, const double prm[28],
+                              double dt, double mu, double mu_c, int fz_floor, int hold_x, int hold_y,
+                              const double r[3], double integ_next[3]) {
+    const double mg = prm[P_M] * prm[P_G], t_min = prm[P_THRUST_MIN], t_max = prm[P_THRUST_MAX];
+    const int grounded = meas[2] <= GROUND_HEIGHT && mu_c <= mg;
+    const double step = armed * dt;
+    int allow_z = !((mu > t_max && r[2] > 0.0) || ((mu < t_min || fz_floor) && r[2] < 0.0));
     if (grounded && !(r[2] > 0.0)) allow_z = 0; /* on the ground only towards lift-off */
     integ_next[0] = hold_x && !grounded ? integ[0] + step * r[0] : integ[0];
     integ_next[1] = hold_y && !grounded ? integ[1] + step * r[1] : integ[1];
@@ -121,8 +122,13 @@ static inline void thrust_and_integrator(const double meas[6], const double xi_d
         integ_next[1] = clip(integ_next[1], -horizontal / ki[1], horizontal / ki[1]);
         integ_next[2] = clip(integ_next[2], (t_min - mg) / ki[2], (t_max - mg) / ki[2]);
     }
-    *status = (hold_x ? 0.0 : 1.0) + (hold_y ? 0.0 : 2.0) + (thrust_high || thrust_low ? 4.0 : 0.0)
-              + (fz_floor ? 8.0 : 0.0) + (bad ? 512.0 : 0.0);
+}
+
+/* the status bits and the reference position flown */
+static inline void status_and_flown(int hold_x, int hold_y, int thrust_clipped, int fz_floor, int bad,
+                                    const double xi_d[3], double *status, double prev_ref_next[3]) {
+    *status = (hold_x ? 0.0 : 1.0) + (hold_y ? 0.0 : 2.0) + (thrust_clipped ? 4.0 : 0.0) + (fz_floor ? 8.0 : 0.0)
+              + (bad ? 512.0 : 0.0);
     prev_ref_next[0] = xi_d[0];
     prev_ref_next[1] = xi_d[1];
     prev_ref_next[2] = xi_d[2];
@@ -133,7 +139,7 @@ void handwritten_step(const double meas[6], const double ref[9], const double in
                       double integ_next[3], double *status, double prev_ref_next[3]) {
     const double m = prm[P_M], g = prm[P_G], fz_min = prm[P_FZ_MIN], tilt = prm[P_TILT];
     const double *xi_d, *rates_d;
-    double r[3], f[3], fz, c_psi, s_psi, theta_d, phi_d, c_theta, c_phi, mu_d, w_d_dot, mu;
+    double r[3], f[3], fz, c_psi, s_psi, theta_d, phi_d, c_theta, c_phi, mu_d, w_d_dot, mu, mu_c;
     int bad, fz_floor, theta_ok, phi_ok, cos_weight, sin_weight, hold_x, hold_y;
     bad = flown_reference(meas, ref, prev_ref, prm, &xi_d, &rates_d);
     desired_force(meas, xi_d, rates_d, integ, prm, r, f);
@@ -161,8 +167,9 @@ void handwritten_step(const double meas[6], const double ref[9], const double in
     sin_weight = !(fabs(s_psi) < YAW_WEIGHT_NONE);
     hold_x = (theta_ok || !cos_weight) && (phi_ok || !sin_weight);
     hold_y = (theta_ok || !sin_weight) && (phi_ok || !cos_weight);
-    thrust_and_integrator(meas, xi_d, integ, armed, prm, dt, phi_d, theta_d, psi_d, mu_d, mu, w_d_dot, fz_floor,
-                          hold_x, hold_y, bad, r, cmd, integ_next, status, prev_ref_next);
+    mu_c = command(phi_d, theta_d, psi_d, mu_d, mu, w_d_dot, prm, cmd);
+    integrator(meas, integ, armed, prm, dt, mu, mu_c, fz_floor, hold_x, hold_y, r, integ_next);
+    status_and_flown(hold_x, hold_y, mu_c != mu, fz_floor, bad, xi_d, status, prev_ref_next);
 }
 
 void handwritten_step_identities(const double meas[6], const double ref[9], const double integ[3],
@@ -170,7 +177,7 @@ void handwritten_step_identities(const double meas[6], const double ref[9], cons
                                  double cmd[5], double integ_next[3], double *status, double prev_ref_next[3]) {
     const double m = prm[P_M], g = prm[P_G], fz_min = prm[P_FZ_MIN], tilt = prm[P_TILT];
     const double *xi_d, *rates_d;
-    double r[3], f[3], fz, theta_d, phi_d, c_theta, side, mu_d, w_d_dot, mu;
+    double r[3], f[3], fz, theta_d, phi_d, c_theta, side, mu_d, w_d_dot, mu, mu_c;
     int bad, fz_floor, theta_ok, phi_ok;
     bad = flown_reference(meas, ref, prev_ref, prm, &xi_d, &rates_d);
     desired_force(meas, xi_d, rates_d, integ, prm, r, f);
@@ -193,6 +200,7 @@ void handwritten_step_identities(const double meas[6], const double ref[9], cons
         phi_d = clip(phi_d, -tilt, tilt);
         mu = fz / (c_ph * c_th);
     }
-    thrust_and_integrator(meas, xi_d, integ, armed, prm, dt, phi_d, theta_d, 0.0, mu_d, mu, w_d_dot, fz_floor,
-                          theta_ok, phi_ok, bad, r, cmd, integ_next, status, prev_ref_next);
+    mu_c = command(phi_d, theta_d, 0.0, mu_d, mu, w_d_dot, prm, cmd);
+    integrator(meas, integ, armed, prm, dt, mu, mu_c, fz_floor, theta_ok, phi_ok, r, integ_next);
+    status_and_flown(theta_ok, phi_ok, mu_c != mu, fz_floor, bad, xi_d, status, prev_ref_next);
 }
