@@ -97,7 +97,7 @@ class NumpyLoop:
         e_dot = ref[3:6] - x[3:6]
         acc = ref[6:9] + self.g * (self.p * e + self.dg * e_dot + self.i * sigma)
         # psi = 0: the attitude that gives the horizontal acceleration a_x, a_y under the vertical force
-        # m (g + the reference's vertical acceleration), that kept at least a tenth of g
+        # m (g + the reference's vertical acceleration), that kept at least thrust_min / m = a tenth of g
         vertical = max(self.g + ref[8], 0.1 * self.g)
         theta_raw = math.atan2(acc[0], vertical)
         phi_raw = math.atan2(-acc[1] * math.cos(theta_raw), vertical)
@@ -107,15 +107,17 @@ class NumpyLoop:
         thrust = self.m * (self.g + acc[2]) / (math.cos(phi_d) * math.cos(theta_d))
         low, high = 0.1 * self.m * self.g, 4 * self.t * self.omega_max**2
         clipped = min(max(thrust, low), high)
-        # integrate only off a limit: theta grows with sigma_x, phi falls with sigma_y, the thrust grows with sigma_z
+        # integrate only off a limit: theta grows with rho_x = e_x + lam sigma_x, phi falls with rho_y, the thrust
+        # grows with rho_z, and rho moves at r = e_dot + lam e; on a limit rho is held (sigma_dot = -e_dot / lam)
+        r = e_dot + self.lam * e
         allowed = np.array([
-            not ((theta_raw > self.tilt and e[0] > 0) or (theta_raw < -self.tilt and e[0] < 0)),
-            not ((phi_raw > self.tilt and e[1] < 0) or (phi_raw < -self.tilt and e[1] > 0)),
-            not ((thrust > high and e[2] > 0) or (thrust < low and e[2] < 0)),
+            not ((theta_raw > self.tilt and r[0] > 0) or (theta_raw < -self.tilt and r[0] < 0)),
+            not ((phi_raw > self.tilt and r[1] < 0) or (phi_raw < -self.tilt and r[1] > 0)),
+            not ((thrust > high and r[2] > 0) or (thrust < low and r[2] < 0)),
         ], dtype=float)
-        active = not (x[2] <= 0.01 and clipped <= self.m * self.g)  # on the ground: hold (z may still go up)
+        active = not (x[2] <= 0.01 and clipped <= self.m * self.g)  # on the ground: frozen (z may still go up)
         ground = np.array([active, active, active or e[2] > 0], dtype=float)
-        sigma = sigma + period * ground * allowed * e
+        sigma = sigma + period * ground * (allowed * e - (1.0 - allowed) * e_dot / self.lam)
         sigma = sigma - (ref[0:3] - previous_ref - period * ref[3:6] + period**2 / 2 * ref[6:9]) / self.lam
         if active:
             # the integral force K_i (e + lambda sigma), K_i = i m g / lambda, within what the limits allow

@@ -244,7 +244,7 @@ ERRATA = (
             "independently of the simulator. The simulated way-point overshoot agrees with the linear loop (outer PID "
             "and designed attitude PID) within 5 % (1.5 to 3.9 %) for the derived PID at each lambda and for the "
             "printed one; the linear loop leaves out the motor lag, the 100 Hz hold and the attitude loop at "
-            "large angles (the vehicle reaches 0.56-0.63 rad on these steps)."
+            "large angles (the vehicle reaches 0.31 to 0.63 rad on these steps)."
         ),
         tests=("tests/test_scenarios.py::test_printed_pid_overshoots_goal_points_and_compensated_does_not",
                "tests/test_closed_loop.py::test_pid_reference_jump_compensation_matches_backstepping",

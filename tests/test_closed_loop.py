@@ -99,8 +99,18 @@ def test_tilt_limit_clips_commands_and_holds_integrator():
     far[0:2] = [5.0, -5.0]  # a huge step: both tilt commands saturate
     states, commands = run_loop(cfg, s, np.tile(far, (50, 1)))
     assert np.abs(commands[:, 0:2]).max() == pytest.approx(0.2)
-    # while saturated the x, y integrators only see the jump compensation of the first period
-    np.testing.assert_allclose(states[1:, 19:21], np.tile(states[0, 19:21], (49, 1)), atol=1e-12)
+    # while saturated the x, y integrators hold rho = e + lam sigma, the backstepping law's integrator (10)
+    # (sigma_dot = -e_dot / lam), up to the Euler step: per period e moves by T e_dot + T^2 e_ddot / 2, and
+    # |e_ddot| = |x_ddot| <= g tan(0.2) (the vertical force kept at the clipped tilt), 10 % for the z motion
+    from quadsym import design_gains
+
+    lam = np.array(design_gains(cfg.design).vector("lam"))[0:2]
+    rho = (far[0:2] - states[:, 0:2]) + lam * states[:, 19:21]
+    period, g = 1.0 / cfg.rate, cfg.design.vehicle.gravity
+    bound = 49 * period**2 / 2 * g * math.tan(0.2) * 1.1
+    assert np.all(np.ptp(rho[1:], axis=0) <= bound), (np.ptp(rho[1:], axis=0), bound)
+    # holding sigma instead (rho following e) would move rho by the distance flown
+    assert np.all(np.abs(states[-1, 0:2] - states[1, 0:2]) > 20 * bound)
 
 
 def test_dropped_packets_hold_the_last_measurement():

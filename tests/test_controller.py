@@ -172,20 +172,27 @@ def test_any_rate_and_constructor_checks():
 
 @pytest.mark.parametrize("law", LAWS)
 @pytest.mark.parametrize("twin", [Controller, CController])
-def test_retune_is_bumpless(law, twin):
+@pytest.mark.parametrize("change", ["gains", "gravity and mass"])
+def test_retune_is_bumpless(law, twin, change):
+    """At a retune the command is the one the old controller would have given, with an acceleration
+    feed-forward (the PID's attitude depends on g + the reference's vertical acceleration) and when g
+    and the mass change too."""
     design = quadsym.preset("crazyflie")
-    ctrl = twin(design, law)
-    state, setpoint = State((0.3, -0.2, 0.9), (0.1, 0.2, -0.1)), Setpoint((0.5, 0.1, 1.0), yaw=0.4)
-    ctrl.reset(state, setpoint)
-    for _ in range(50):
-        ctrl.step(state, setpoint, 0.01)
-    before = ctrl.step(state, setpoint, 0.01, armed=False)  # disarmed, no jump: the integrator holds
-    new = design.with_overrides(wn=2.5, zeta=0.9)
+    ctrl, kept = twin(design, law), twin(design, law)  # the same history; one is retuned
+    state = State((0.3, -0.2, 0.9), (0.1, 0.2, -0.1))
+    setpoint = Setpoint((0.5, 0.1, 1.0), acceleration=(0.4, -0.3, -2.0), yaw=0.4)
+    for c in (ctrl, kept):
+        c.reset(state, setpoint)
+        for _ in range(50):
+            c.step(state, setpoint, 0.01)
+    new = design.with_overrides(wn=2.5, zeta=0.9) if change == "gains" else \
+        design.with_overrides(wn=2.5, zeta=0.9, gravity=9.0, mass=0.03)
     ctrl.retune(new)
-    after = ctrl.step(state, setpoint, 0.01, armed=False)
+    after, before = (c.step(state, setpoint, 0.01, armed=False) for c in (ctrl, kept))
     got = np.array([after.roll, after.pitch, after.thrust])
     want = np.array([before.roll, before.pitch, before.thrust])
     assert np.max(np.abs(got - want)) <= 1e-12 * np.max(np.abs(want))
+    assert max(abs(want[0]), abs(want[1])) < math.pi / 6  # not at the tilt limit, where a mismatch would hide
     bumped = twin(new, law)  # the new gains with a fresh integrator: a jump
     bumped.reset(state, setpoint)
     other = bumped.step(state, setpoint, 0.01, armed=False)

@@ -267,7 +267,13 @@ def test_printed_pid_step_as_flown():
     limited = scenario_metrics(simulate(design, "waypoints_step", "pid", reference_jumps="ignore"), "waypoints_step")
     free = scenario_metrics(simulate(design, "waypoints_step", "pid", reference_jumps="ignore", tilt_limit=None),
                             "waypoints_step")
-    assert math.atan(0.2785 * 2.0) < math.pi / 6 < 0.2785 * 2.0
+    # each axis steps by 2 m at once (jumps ignored): the PID's first command is g P 2 m per axis
+    from quadsym import design_gains
+
+    steps = np.abs(np.diff(scenario_trajectory("waypoints_step").points, axis=0))
+    p_x = design_gains(design).x.p
+    assert steps.max() == pytest.approx(2.0)
+    assert math.atan(p_x * 2.0) < math.pi / 6 < p_x * 2.0  # inside the limit as flown, beyond it by (22)
     assert limited["overshoot_m"] == pytest.approx(free["overshoot_m"], abs=1e-9)  # the limit does not act
     assert limited["overshoot_m"] == pytest.approx(1.004, abs=0.005)
     predicted = _predicted_overshoot(design, "printed")

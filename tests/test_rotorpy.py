@@ -105,17 +105,24 @@ def minsnap():
 
 def test_minsnap_asks_more_tilt_than_pi_6(design, minsnap):
     """The MinSnap's own acceleration needs atan(|a_h| / (g + a_z)) > pi/6 of tilt: at quadsym's default
-    tilt limit the flight is limit-bound (TILT flags), a limit SE3Control does not have."""
+    tilt limit the flight is limit-bound (TILT flags), a limit SE3Control does not have. There the PID,
+    whose anti-windup holds rho = e + lam sigma as the backstepping law holds its rho, flies as the
+    backstepping law does; holding sigma instead, it fell into a growing oscillation (0.63 m RMS against
+    0.36 m, x errors to 0.9 m)."""
     from quadsym import Flags
 
     trajectory, duration, se3 = minsnap
     acc = np.asarray(se3["flat"]["x_ddot"], dtype=float)
     needed = np.arctan2(np.linalg.norm(acc[:, 0:2], axis=1), 9.81 + acc[:, 2]).max()
     assert needed > math.pi / 6
-    ours = fly(RotorPyController(design, law="backstepping"), trajectory(), duration)
-    flags = [Flags(int(f)) for f in ours["control"]["flags"]]
-    assert any(f & (Flags.TILT_X_LIMITED | Flags.TILT_Y_LIMITED) for f in flags)
-    print(f"MinSnap: tilt needed {needed:.3f} rad; RMS at pi/6 {rms(ours):.4f} m, SE3Control {rms(se3):.4f} m")
+    flown = {law: fly(RotorPyController(design, law=law), trajectory(), duration) for law in ("pid", "backstepping")}
+    for result in flown.values():
+        flags = [Flags(int(f)) for f in result["control"]["flags"]]
+        assert any(f & (Flags.TILT_X_LIMITED | Flags.TILT_Y_LIMITED) for f in flags)
+    pid, backstepping = rms(flown["pid"]), rms(flown["backstepping"])
+    print(f"MinSnap: tilt needed {needed:.3f} rad; RMS at pi/6: PID {pid:.4f} m, backstepping {backstepping:.4f} m, "
+          f"SE3Control {rms(se3):.4f} m")
+    assert pid <= 1.1 * backstepping
 
 
 @pytest.mark.parametrize("law", ["pid", "backstepping"])

@@ -146,9 +146,9 @@ def crazyflie_tuned():
 
 
 def test_crazyflie_preset_is_the_tuned_design(crazyflie_tuned):
-    """quadsym.design.presets says the crazyflie's axes are what the tuner finds from the earlier preset: they are
-    (to the three decimals the preset keeps), or they lie between the start and the NLP optimum, as tune's
-    validation back-off puts them (fewer sweep points here than the CLI's 7)."""
+    """quadsym.design.presets says the crazyflie's axes are what the tuner finds from the earlier preset. With the
+    CLI's 7 sweep points they are, to the preset's three decimals (the README's tune block, a test of its
+    own, prints them); with the 3 points here each value within 10 % and the decay within 5 %."""
     shipped = preset("crazyflie")
     for axis in ("x", "y", "z"):
         got, want = crazyflie_tuned.tuned.axes[axis], shipped.axes[axis]

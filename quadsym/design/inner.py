@@ -1,8 +1,9 @@
 """Inner-loop models: what the outer position law flies through.
 
 The outer law (PID (26)-(38)) commands an Earth-frame acceleration ``a`` per
-axis and turns it into an angle set-point (small angles, psi = 0):
-theta_d = a_x / g, phi_d = -a_y / g (:func:`quadsym.laws.equations.pid_attitude`),
+axis and turns it into an angle set-point, to first order at hover (psi = 0):
+theta_d = a_x / g, phi_d = -a_y / g (:func:`quadsym.laws.equations.pid_attitude`; the law flies
+:func:`quadsym.laws.equations.pid_flown_attitude`, whose expansion this is),
 and the vehicle answers with x_ddot = g theta, y_ddot = -g phi
 (eq. (5) at hover). The signs cancel, so on each axis the acceleration
 obtained is the inner loop's set-point-to-angle transfer applied to the

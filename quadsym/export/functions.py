@@ -221,8 +221,9 @@ def outer_index(name):
 def _matched_output(ca, cfg, meas, ref, integ, q):
     """What the command is made of, per axis and affine in the integrator: it is matched across a retune.
 
-    PID: the tilt accelerations a_x/g, a_y/g (the flown attitude is a function of a_x, a_y and the reference)
-    and the thrust m (g + a_z) of (24)-(28); backstepping: the
+    PID: the tilt accelerations a_x / v, a_y / v (the flown attitude is atan2 of them,
+    quadsym.laws.equations.pid_flown_attitude, v of quadsym.sim.closed_loop.pid_vertical, each with its own
+    parameters) and the thrust m (g + a_z) of (24)-(28); backstepping: the
     force F_d of (11). Equal values give equal commands at any yaw (the yaw only rotates them).
     """
     if cfg.controller == "backstepping":
@@ -237,8 +238,10 @@ def _matched_output(ca, cfg, meas, ref, integ, q):
     out = pid_function("pid")(xi=meas[0:3], xi_dot=meas[3:6], xi_d=ref[0:3], xi_dot_d=ref[3:6],
                               xi_ddot_d=ref[6:9], sigma=integ, psi=0, m=q["m"], g=q["g"], p=q["p"], i=q["i"],
                               d=q["d"])
-    acc = out["acc_cmd"]
-    return ca.vertcat(acc[0] / q["g"], acc[1] / q["g"], q["m"] * (q["g"] + acc[2]))
+    from quadsym.sim.closed_loop import pid_vertical
+
+    acc, vertical = out["acc_cmd"], pid_vertical(q, ref[8])
+    return ca.vertcat(acc[0] / vertical, acc[1] / vertical, q["m"] * (q["g"] + acc[2]))
 
 
 @lru_cache(maxsize=None)

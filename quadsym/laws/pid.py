@@ -68,6 +68,9 @@ def integrator_initial_condition(e0, lam):
 def pid_function(altitude="pid"):
     """CasADi Function of the small-angle PID tracker.
 
+    The attitude here is (22)-(23), as derived; the law as flown (``quadsym.sim.closed_loop``) realises
+    ``acc_cmd`` at :func:`quadsym.laws.equations.pid_flown_attitude` with a tilt-compensated thrust.
+
     Parameters
     ----------
     altitude : {"pid", "paper"}

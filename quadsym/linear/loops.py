@@ -105,7 +105,8 @@ def builtin_matrices(design, point=(0.0, 0.0, 0.75), mixer="exact", motor_lag=Tr
 
     The state is the rigid body (12), the rotor speeds (4, with a motor lag) and the attitude integrators
     (3); the input the outer law's Earth-frame acceleration command (3, m/s^2), turned into attitude and
-    thrust commands by the PID's inverse kinematics as flown.
+    thrust commands by the PID's inverse kinematics linearised at hover: (22)-(24), the first-order form
+    of the flown attitude (``pid_flown_attitude``) and of the tilt-compensated thrust, whose slope there is 0.
 
     Parameters
     ----------

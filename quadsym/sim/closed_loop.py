@@ -46,7 +46,7 @@ from quadsym.common.docs import shared_doc
 
 __all__ = ["LOOP_STATE_SIZE", "REFERENCE_SIZE", "COMMAND_SIZE", "LoopConfig", "inner_law", "outer_law",
            "inner_parameters", "outer_parameters", "outer_update", "inner_update", "outer_period_function",
-           "ATTITUDE_INTEGRAL_LIMIT", "GROUND_HEIGHT", "period_symbols", "period_measurement"]
+           "ATTITUDE_INTEGRAL_LIMIT", "GROUND_HEIGHT", "period_symbols", "period_measurement", "pid_vertical"]
 
 #: Parameters of the loop's functions, documented alike (``quadsym.common.docs``).
 LOOP_DOCS = {
@@ -327,12 +327,10 @@ def _outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
         out = pid_function("pid")(xi=measured[0:3], xi_dot=measured[3:6], xi_d=xi_d, xi_dot_d=xi_dot_d,
                                   xi_ddot_d=xi_ddot_d, sigma=integ, psi=psi_d, **law)
         rate_of_integral = out["sigma_dot"]
-        # DEPARTURE from (22)-(23): the attitude that realises the PID's a_x, a_y (pid_flown_attitude) at the
-        # vertical specific force of the reference, g + xi_dd_d,z, floored as the exact law floors f_z
+        # DEPARTURE from (22)-(23): the attitude that realises the PID's a_x, a_y (pid_flown_attitude)
         out = dict(out)
-        vertical = ca.fmax(q["g"] + xi_ddot_d[2], DEFAULT_FZ_MIN_RATIO * q["g"])
         out["phi_d"], out["theta_d"] = eq.pid_flown_attitude(casadi_ops(), ca.vertsplit(out["acc_cmd"]), psi_d,
-                                                             vertical)
+                                                             pid_vertical(q, xi_ddot_d[2]))
     phi_d, theta_d = out["phi_d"], out["theta_d"]
     hold = ca.SX.ones(3)
     if cfg.tilt_limit is not None:
@@ -370,8 +368,14 @@ def _outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
     # one-sided conditional integration: on a limit, integrate only what moves the command off it. theta_d
     # grows with the x integrator, phi_d falls with the y one (psi_d = 0: phi_d = atan2(-f_y cos theta, f_z),
     # for the PID atan2(-a_y cos theta, v) of pid_flown_attitude), the thrust grows with the z one; the exact
-    # law's f_z floor is a lower limit too
+    # law's f_z floor is a lower limit too. The integrator is rho = int r dt of (10), the backstepping law's own
+    # and the PID's rho = e + lam sigma (quadsym.laws.pid), so the rule is on the sign of r = e_dot + lam e
+    # for both laws: the PID stays the backstepping law through the limits
     r = rate_of_integral
+    if cfg.controller != "backstepping":
+        e_dot = xi_dot_d - measured[3:6]
+        lam = q["lam"] if hasattr(q["lam"], "nnz") else ca.DM(q["lam"])
+        r = e_dot + lam * (xi_d - measured[0:3])
     allowed = [1, 1, 1]
     if cfg.tilt_limit is not None:
         theta_raw, phi_raw = out["theta_d"], out["phi_d"]
@@ -387,7 +391,37 @@ def _outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
         # in the unyawed frame, so here an axis feeding a clipped angle holds (two-sided, as before)
         allowed[0], allowed[1] = hold[0], hold[1]
     allowed[2] = 1 - ca.logic_or(ca.logic_and(mu > q["thrust_max"], r[2] > 0), ca.logic_and(low, r[2] < 0))
-    return {"cmd": cmd, "rate": rate_of_integral, "unclipped": hold, "allowed": ca.vertcat(*allowed)}
+    # held: the rate that keeps rho where it is, 0 for the backstepping law; for the PID sigma_dot = -e_dot / lam
+    # (rho_dot = e_dot + lam sigma_dot = 0). Holding sigma instead would let rho = e + lam sigma follow the error
+    # while the command is clipped, and the PID, no longer the backstepping law there, fell into a growing
+    # limit cycle on a trajectory that asks for more than the tilt limit (tests/test_rotorpy.py)
+    held = ca.SX.zeros(3) if cfg.controller == "backstepping" else -e_dot / lam
+    return {"cmd": cmd, "rate": rate_of_integral, "unclipped": hold, "allowed": ca.vertcat(*allowed), "held": held}
+
+
+def pid_vertical(q, xi_ddot_dz):
+    """The vertical specific force v the PID's attitude is realised at (:func:`quadsym.laws.equations.pid_flown_attitude`).
+
+    v = g + xi_ddot_d,z, the reference's: what a tracking vehicle's vertical force per mass is whatever its
+    mass; at least thrust_min / m, the least the thrust limits let the vehicle have (the vehicle cannot pull
+    down).
+
+    Parameters
+    ----------
+    q : dict
+        Outer parameters (:func:`outer_parameters`, or the exported vector split): ``g``, ``m``,
+        ``thrust_min``.
+    xi_ddot_dz : casadi.SX
+        The reference's vertical acceleration (m/s^2).
+
+    Returns
+    -------
+    casadi.SX
+        v (m/s^2), > 0.
+    """
+    import casadi as ca
+
+    return ca.fmax(q["g"] + xi_ddot_dz, q["thrust_min"] / q["m"])
 
 
 def _yawed_tilt_hold(ca, theta_ok, phi_ok, psi_d):
@@ -456,8 +490,10 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1,
     # integrator may still integrate up (towards lift-off; frozen it could hold a vehicle down for good)
     grounded = ca.logic_and(measured[2] <= GROUND_HEIGHT, cmd[3] <= q["m"] * q["g"])
     up = rate_of_integral[2] > 0
-    allowed = law["allowed"] * ca.vertcat(1 - grounded, 1 - grounded, 1 - grounded * (1 - up))
-    integ_next = integ + active * period * allowed * rate_of_integral
+    airborne = ca.vertcat(1 - grounded, 1 - grounded, 1 - grounded * (1 - up))
+    # on a limit the integrator holds rho (law["held"]); on the ground it is frozen
+    rate = law["allowed"] * rate_of_integral + (1 - law["allowed"]) * law["held"]
+    integ_next = integ + active * period * airborne * rate
     if cfg.controller == "pid" and cfg.reference_jumps == "compensate":
         # the part of the reference's step that its velocity and acceleration do not explain: on a smooth
         # path xi_d(k-1) = xi_d(k) - T xi_dot_d(k) + T^2/2 xi_ddot_d(k) - O(T^3), so this is zero to O(T^3)
