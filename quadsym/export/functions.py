@@ -145,7 +145,6 @@ def export_functions(cfg):
     n_outer = sum(size for _, size, _ in OUTER_LAYOUT)
     n_inner = sum(size for _, size, _ in INNER_LAYOUT)
     meas, ref = ca.SX.sym("meas", 6), ca.SX.sym("ref", 9)
-    ref_in = ref
     integ, prev_ref = ca.SX.sym("integ", 3), ca.SX.sym("prev_ref", 3)
     prm = ca.SX.sym("prm", n_outer)
     armed = ca.SX.sym("armed")
@@ -153,9 +152,8 @@ def export_functions(cfg):
     dt, psi_d = ca.SX.sym("dt"), ca.SX.sym("psi_d")
     q = {**_split(ca, prm, OUTER_LAYOUT), "period": dt}
     cmd, integ_next, hold, flown = outer_update(cfg, meas, ref, integ, prev_ref, q, active=armed, psi_d=psi_d)
-    ref = ca.if_else(flown["bad_setpoint"], ca.vertcat(prev_ref, ca.SX.zeros(6)), ref)  # the flags: of what flew
-    status = _status(ca, cfg, hold, meas, ref, integ, q, psi_d) + flown["bad_setpoint"] * STATUS_BITS["bad_setpoint"]
-    outer = ca.Function("quadsym_outer", [meas, ref_in, integ, prev_ref, armed, prm, dt, psi_d],
+    status = _status(hold, flown)
+    outer = ca.Function("quadsym_outer", [meas, ref, integ, prev_ref, armed, prm, dt, psi_d],
                         [cmd, integ_next, status, flown["reference"]],
                         ["meas", "ref", "integ", "prev_ref", "armed", "prm", "dt", "psi_d"],
                         ["cmd", "integ_next", "status", "prev_ref_next"], {"cse": True})
@@ -176,18 +174,13 @@ def export_functions(cfg):
     return {"outer": outer, "inner": inner, "plant": plant, "bumpless": bumpless_function(cfg)}
 
 
-def _status(ca, cfg, hold, meas, ref, integ, q, psi_d):
-    """The outer step's status: the sum of :data:`STATUS_BITS` that apply."""
-    status = (1 - hold[0]) * STATUS_BITS["tilt_x"] + (1 - hold[1]) * STATUS_BITS["tilt_y"] \
-        + (1 - hold[2]) * STATUS_BITS["thrust"]
-    if cfg.controller == "backstepping":
-        from quadsym.laws.backstepping import backstepping_function
-
-        flags = backstepping_function()(xi=meas[0:3], xi_dot=meas[3:6], xi_d=ref[0:3], xi_dot_d=ref[3:6],
-                                        xi_ddot_d=ref[6:9], rho=integ, psi_d=psi_d, m=q["m"], g=q["g"],
-                                        lam=q["lam"], kr=q["kr"], ki=q["ki"], fz_min=q["fz_min"])
-        status = status + flags["fz_limited"] * STATUS_BITS["fz_floor"]
-    return status
+def _status(hold, flown):
+    """The outer step's status: the sum of :data:`STATUS_BITS` that apply, from what the step flew (the hold
+    mask and the flags of :func:`quadsym.sim.closed_loop.outer_update`: the f_z floor of the law as evaluated,
+    the setpoint envelope)."""
+    return (1 - hold[0]) * STATUS_BITS["tilt_x"] + (1 - hold[1]) * STATUS_BITS["tilt_y"] \
+        + (1 - hold[2]) * STATUS_BITS["thrust"] + flown["fz_floor"] * STATUS_BITS["fz_floor"] \
+        + flown["bad_setpoint"] * STATUS_BITS["bad_setpoint"]
 
 
 # ---- issue #12 (additive): bumpless retuning and parameter indices ----

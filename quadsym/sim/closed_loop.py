@@ -396,7 +396,9 @@ def _outer_law(cfg, measured, ref, integ, params=None, psi_d=0):
     # while the command is clipped, and the PID, no longer the backstepping law there, fell into a growing
     # limit cycle on a trajectory that asks for more than the tilt limit (tests/test_rotorpy.py)
     held = ca.SX.zeros(3) if cfg.controller == "backstepping" else -e_dot / lam
-    return {"cmd": cmd, "rate": rate_of_integral, "unclipped": hold, "allowed": ca.vertcat(*allowed), "held": held}
+    fz_floor = out["fz_limited"] if cfg.controller == "backstepping" else 0
+    return {"cmd": cmd, "rate": rate_of_integral, "unclipped": hold, "allowed": ca.vertcat(*allowed), "held": held,
+            "fz_floor": fz_floor}
 
 
 def pid_vertical(q, xi_ddot_dz):
@@ -471,7 +473,8 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1,
     (cmd, integ_next, hold, flown)
         The 5 held commands, the integrator after one period, the per-axis mask (0 where the command is
         clipped), and ``flown``: ``reference`` the reference position flown (m; the previous one if the
-        setpoint was outside the envelope), ``bad_setpoint`` 1 if it was.
+        setpoint was outside the envelope), ``bad_setpoint`` 1 if it was, ``fz_floor`` 1 where the
+        backstepping law raised f_z to its floor (0 for the PID).
     """
     import casadi as ca
 
@@ -501,7 +504,7 @@ def outer_update(cfg, measured, ref, integ, previous_ref, params=None, active=1,
         jump = ref[0:3] - previous_ref - period * ref[3:6] + period**2 / 2 * ref[6:9]
         integ_next = integ_next - jump / lam
     integ_next = _bounded_integrator(cfg, integ_next, ref[0:3] - measured[0:3], q, lam, active * (1 - grounded))
-    return cmd, integ_next, hold, {"reference": ref[0:3], "bad_setpoint": 1 - valid}
+    return cmd, integ_next, hold, {"reference": ref[0:3], "bad_setpoint": 1 - valid, "fz_floor": law["fz_floor"]}
 
 
 def _bounded_integrator(cfg, integ, e, q, lam, active):
