@@ -63,13 +63,19 @@ def test_tilt_clip_keeps_the_vertical_force():
         assert vertical == pytest.approx(v.mass * v.gravity, rel=1e-12), controller  # e_z = 0: hover force
 
 
-def test_detector_on_a_synthetic_flip_and_strike():
-    """Independent arrays: a vehicle that rolls over and drops is reported with the kinds and times."""
-    v = preset("crazyflie").vehicle
+def _hover_record(v):
+    """3 s at 100 Hz of a vehicle hovering at 1 m on a reference there: arrays to corrupt by hand."""
     t = np.arange(0.0, 3.0, 0.01)
     state = np.tile(hover_state(v, (0.0, 0.0, 1.0)), (len(t), 1))
     reference = np.zeros((len(t), 9))
     reference[:, 2] = 1.0
+    return t, state, reference
+
+
+def test_detector_on_a_synthetic_flip_and_strike():
+    """Independent arrays: a vehicle that rolls over and drops is reported with the kinds and times."""
+    v = preset("crazyflie").vehicle
+    t, state, reference = _hover_record(v)
     roll = t >= 1.0
     state[roll, 6] = 2.0 * (t[roll] - 1.0)          # rolls at 2 rad/s from t = 1 s
     fall = t >= 2.0
@@ -86,10 +92,7 @@ def test_detector_on_a_synthetic_flip_and_strike():
 
 def test_detector_rotor_saturation_needs_the_stated_time():
     v = preset("crazyflie").vehicle
-    t = np.arange(0.0, 3.0, 0.01)
-    state = np.tile(hover_state(v, (0.0, 0.0, 1.0)), (len(t), 1))
-    reference = np.zeros((len(t), 9))
-    reference[:, 2] = 1.0
+    t, state, reference = _hover_record(v)
     state[(t >= 0.5) & (t < 1.4), 12] = v.max_rotor_speed  # 0.9 s at the limit: allowed
     assert detect_failures(t, state, reference, None, math.pi / 6, v.max_rotor_speed) == []
     state[(t >= 1.5) & (t < 2.7), 13] = 0.0  # 1.2 s at zero: not

@@ -27,6 +27,16 @@ import math
 
 import numpy as np
 
+from quadsym.common.docs import shared_doc
+
+#: The parameters of one axis' loop, documented alike (``quadsym.common.docs``).
+AXIS_DOCS = {
+    "gravity": """gravity : float
+    Gravitational acceleration g (m/s^2).""",
+    "pid": """p, i, d : float
+    PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).""",
+}
+
 __all__ = [
     "outer_axis_poles",
     "attitude_lag_margin",
@@ -42,15 +52,13 @@ __all__ = [
 ]
 
 
+@shared_doc(**AXIS_DOCS)
 def outer_axis_poles(gravity, p, i, d, tau=0.0, gain=1.0):
     """Closed-loop poles of one axis: loop PID (D s^2 + P s + I)/s times g gain / (s^2 (tau s + 1)).
 
     Parameters
     ----------
-    gravity : float
-        Gravitational acceleration g (m/s^2).
-    p, i, d : float
-        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    {{gravity, pid}}
     tau : float, optional
         First-order attitude lag (s); 0 is a perfect inner loop. Default 0.
     gain : float, optional
@@ -80,6 +88,7 @@ def _bisect(predicate, low, high, iterations=60):
     return low
 
 
+@shared_doc(**AXIS_DOCS)
 def attitude_lag_margin(gravity, p, i, d):
     """Largest first-order attitude lag tau (s) for which the axis stays stable.
 
@@ -88,10 +97,7 @@ def attitude_lag_margin(gravity, p, i, d):
 
     Parameters
     ----------
-    gravity : float
-        Gravitational acceleration g (m/s^2).
-    p, i, d : float
-        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    {{gravity, pid}}
 
     Returns
     -------
@@ -108,6 +114,7 @@ def attitude_lag_margin(gravity, p, i, d):
     return _bisect(stable, 0.0, high)
 
 
+@shared_doc(**AXIS_DOCS)
 def sampled_axis_poles(gravity, p, i, d, rate, tau=0.0):
     """z-plane poles of one axis with the controller at ``rate`` (Hz).
 
@@ -118,10 +125,7 @@ def sampled_axis_poles(gravity, p, i, d, rate, tau=0.0):
 
     Parameters
     ----------
-    gravity : float
-        Gravitational acceleration g (m/s^2).
-    p, i, d : float
-        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    {{gravity, pid}}
     rate : float
         Controller rate (Hz); the sample period is T = 1 / rate (s).
     tau : float, optional
@@ -197,6 +201,7 @@ def _closed_matrix(a, b, gravity, p, i, d):
     return closed
 
 
+@shared_doc(**AXIS_DOCS)
 def inner_axis_poles(gravity, p, i, d, channel, pade_order=None):
     """Continuous closed-loop poles of one axis through a parametric inner channel.
 
@@ -207,10 +212,7 @@ def inner_axis_poles(gravity, p, i, d, channel, pade_order=None):
 
     Parameters
     ----------
-    gravity : float
-        Gravitational acceleration g (m/s^2).
-    p, i, d : float
-        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    {{gravity, pid}}
     channel : InnerAxis
         The channel carrying the axis (x: pitch, y: roll, z: thrust).
     pade_order : int, optional
@@ -229,6 +231,7 @@ def inner_axis_poles(gravity, p, i, d, channel, pade_order=None):
     return np.linalg.eigvals(closed)
 
 
+@shared_doc(**AXIS_DOCS)
 def sampled_inner_axis_poles(gravity, p, i, d, rate, channel, pade_order=None):
     """z-plane poles of one axis through a parametric inner channel, the controller at ``rate`` (Hz).
 
@@ -239,10 +242,7 @@ def sampled_inner_axis_poles(gravity, p, i, d, rate, channel, pade_order=None):
 
     Parameters
     ----------
-    gravity : float
-        Gravitational acceleration g (m/s^2).
-    p, i, d : float
-        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    {{gravity, pid}}
     rate : float
         Controller rate (Hz); T = 1 / rate (s).
     channel : InnerAxis
@@ -336,6 +336,7 @@ def _sampled(gravity, p, i, d, rate, tau, channel):
     return sampled_inner_axis_poles(gravity, p, i, d, rate, channel)
 
 
+@shared_doc(**AXIS_DOCS)
 def min_rate(gravity, p, i, d, designed, tolerance=0.05, tau=0.0, channel=None):
     """Lowest controller rate (Hz) at which every designed pole is within ``tolerance`` (relative).
 
@@ -344,10 +345,7 @@ def min_rate(gravity, p, i, d, designed, tolerance=0.05, tau=0.0, channel=None):
 
     Parameters
     ----------
-    gravity : float
-        Gravitational acceleration g (m/s^2).
-    p, i, d : float
-        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    {{gravity, pid}}
     designed : iterable of complex
         Designed continuous poles (1/s).
     tolerance : float, optional
@@ -397,15 +395,13 @@ def dominant_damping(poles):
     return float(-z.real / abs(z))
 
 
+@shared_doc(**AXIS_DOCS)
 def mass_margin(gravity, p, i, d, damping_ratio, tolerance=0.10):
     """Mass errors (fractions) the z loop tolerates: stable and within ``tolerance`` of the designed zeta.
 
     Parameters
     ----------
-    gravity : float
-        Gravitational acceleration g (m/s^2).
-    p, i, d : float
-        PID gains of the axis, eq. (29): P (rad/m), I (rad/(m s)), D (rad s/m).
+    {{gravity, pid}}
     damping_ratio : float
         Designed zeta (dimensionless).
     tolerance : float, optional

@@ -32,6 +32,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "handwritten_backstepping.h"
 #include "quadsym_controller.h"
 #include "quadsym_generated.h"
 #include "quadsym_sil.h"
@@ -44,13 +45,6 @@
 #define N_OUT 12 /* cmd[5], integ_next[3], status, prev_ref_next[3] */
 #define GROUND_HEIGHT 0.01 /* m, quadsym.sim.closed_loop.GROUND_HEIGHT */
 #define PI 3.14159265358979323846
-
-void handwritten_step(const double meas[6], const double ref[9], const double integ[3], const double prev_ref[3],
-                      double armed, const double prm[28], double dt, double psi_d, double cmd[5],
-                      double integ_next[3], double *status, double prev_ref_next[3]);
-void handwritten_step_identities(const double meas[6], const double ref[9], const double integ[3],
-                                 const double prev_ref[3], double armed, const double prm[28], double dt,
-                                 double cmd[5], double integ_next[3], double *status, double prev_ref_next[3]);
 
 static double meas[N_INPUTS][6], ref[N_INPUTS][9], integ[N_INPUTS][3], prev_ref[N_INPUTS][3], armed[N_INPUTS];
 static double dt_check[N_INPUTS], yaw_check[N_INPUTS]; /* per input, for the check only */

@@ -40,12 +40,7 @@
  */
 #include <math.h>
 
-void handwritten_step(const double meas[6], const double ref[9], const double integ[3], const double prev_ref[3],
-                      double armed, const double prm[28], double dt, double psi_d, double cmd[5],
-                      double integ_next[3], double *status, double prev_ref_next[3]);
-void handwritten_step_identities(const double meas[6], const double ref[9], const double integ[3],
-                                 const double prev_ref[3], double armed, const double prm[28], double dt,
-                                 double cmd[5], double integ_next[3], double *status, double prev_ref_next[3]);
+#include "handwritten_backstepping.h"
 
 enum { P_M = 0, P_G = 1, P_LAM = 2, P_KR = 5, P_KI = 8, P_FZ_MIN = 20, P_TILT = 21, P_THRUST_MIN = 22,
        P_THRUST_MAX = 23, P_MAX_SPEED = 25, P_MAX_ACCEL = 26, P_MAX_DISTANCE = 27 };
