@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from quadsym.common.escape import markdown_code
 from quadsym.design.gains import design_gains, designed_roots
 
 from .claims import Claim
@@ -332,7 +333,7 @@ def _markdown(cert):
 
     m = cert.margins
     lines = [
-        f"# Verification certificate: design `{cert.design_name}`",
+        f"# Verification certificate: design {markdown_code(cert.design_name)}",
         "",
         (f"Controller rate {cert.rate:g} Hz; inner loop "
          f"{'ideal' if cert.attitude_lag == 0 else f'a {cert.attitude_lag:g} s lag'} in the outer-loop claims."

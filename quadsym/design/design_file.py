@@ -44,13 +44,13 @@ value out of range names its key, e.g. ``inner.pitch.wn``.
 :func:`design_to_toml` writes a design as such a file (it loads back equal).
 """
 
-import json
 import os
 import tomllib
 from dataclasses import replace
 from pathlib import Path
 
-from quadsym.common.errors import DesignFileError, QuadsymError, UnknownPresetError
+from quadsym.common.errors import DesignFileError, ParameterError, QuadsymError, UnknownPresetError
+from quadsym.common.escape import NAME_RULE, check_name, toml_string
 from quadsym.design.inner import AXIS_KINDS, CHANNELS, INNER_KINDS, InnerAxis, InnerModel
 from quadsym.design.params import AXES, DEFAULT_ATTITUDE, AxisDesign, Design, Vehicle
 from quadsym.design.presets import preset
@@ -189,7 +189,7 @@ def inner_from_table(table, source="inner"):
 
 def _toml_value(value):
     if isinstance(value, str):
-        return json.dumps(value)  # JSON's escapes are TOML basic-string escapes
+        return toml_string(value)
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     return repr(float(value))
@@ -269,6 +269,11 @@ def design_from_mapping(data, source="design"):
     name = data.get("name", "")
     if not isinstance(name, str) or ("name" in data and not name):
         raise DesignFileError(f"{source}: name must be a non-empty string, got {name!r}")
+    if name:
+        try:
+            check_name("name", name)
+        except ParameterError:  # the key named, the value shown escaped (it may hold a line break)
+            raise DesignFileError(f"{source}: name must be {NAME_RULE}, got {ascii(name[:40])}") from None
 
     try:
         if "preset" in data:

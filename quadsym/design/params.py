@@ -12,6 +12,7 @@ from numbers import Real
 
 from quadsym.common.checks import positive as _positive
 from quadsym.common.errors import ParameterError
+from quadsym.common.escape import check_name
 from quadsym.design.inner import AXIS_CHANNEL, BUILTIN, InnerModel
 
 __all__ = ["STANDARD_GRAVITY", "AXES", "DEFAULT_ATTITUDE", "INERTIA_TOLERANCE", "InertiaWarning", "Vehicle",
@@ -126,8 +127,7 @@ class Vehicle:
     notes: dict = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self):
-        if not isinstance(self.name, str) or not self.name:
-            raise ParameterError("vehicle name", self.name, "a non-empty string")
+        check_name("vehicle name", self.name)
         set_ = object.__setattr__
         set_(self, "mass", _positive("mass", self.mass, "kg"))
         set_(self, "arm_length", _positive("arm_length", self.arm_length, "m"))
@@ -275,8 +275,9 @@ class Design:
         for axis in AXES:
             if not isinstance(getattr(self, axis), AxisDesign):
                 raise ParameterError(f"design.{axis}", getattr(self, axis), "a quadsym.AxisDesign")
-        if not self.name:
+        if self.name == "":
             object.__setattr__(self, "name", self.vehicle.name)
+        check_name("design name", self.name)
         attitude = DEFAULT_ATTITUDE if self.attitude is None else tuple(self.attitude)
         if len(attitude) != 3 or not all(isinstance(a, AxisDesign) for a in attitude):
             raise ParameterError("attitude", self.attitude, "three AxisDesign (roll, pitch, yaw)")

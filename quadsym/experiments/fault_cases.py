@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from quadsym.common.escape import markdown_code
 from quadsym.sim.faults import Faults, Gust
 from quadsym.common.files import staging_directory
 
@@ -380,7 +381,7 @@ def main(argv=None):
             record[name] = {"title": run.title, "bound": bound, "measured": measured, "passed": passed,
                             "metrics": run.metrics}
         (staging / "faults.json").write_text(json.dumps(record, indent=2, default=float))
-        lines = [f"# Faults: design `{design.name}`, {args.controller} law, figure-8 mission", ""]
+        lines = [f"# Faults: design {markdown_code(design.name)}, {args.controller} law, figure-8 mission", ""]
         (staging / "faults.md").write_text("\n".join(lines + fault_markdown(record)))
         if out.exists():
             shutil.rmtree(out)

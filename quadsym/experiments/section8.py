@@ -9,6 +9,8 @@ paper's numbers) and, per flight, the CSV and the figures like Figs. 8-13.
 import json
 from pathlib import Path
 
+from quadsym.common.escape import markdown_code
+
 __all__ = ["PAPER", "FLIGHTS", "run_experiments", "experiments_markdown"]
 
 #: The paper's flown numbers (Table 1, Sec. 8.3).
@@ -105,7 +107,7 @@ def experiments_markdown(rows, design_name):
 
     by = {(r["scenario"], r["law"]): r for r in rows}
     lines = [
-        f"# Section 8 in simulation (design `{design_name}`)",
+        f"# Section 8 in simulation (design {markdown_code(design_name)})",
         "",
         "Err% = 100 * mean over the window of ||xi_d - xi|| / ||xi_d||, sampled at the 100 Hz controller rate,",
         "window from entering PATH_TRACK at 10 s to 10 + 4 pi s (the paper's), no time shift; the shifted",

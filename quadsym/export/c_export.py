@@ -201,6 +201,7 @@ def _layout_doc(layout):
 
 def render_sources(cfg, precision, sizes, footprint="Not measured (the export was written without its build check)."):
     """The hand-written files, filled in for ``cfg`` (``footprint``: the README's code-size section)."""
+    from quadsym.common.escape import c_comment, markdown_code
     from quadsym.common.version import __version__
     from quadsym.export import c_templates as t
     from quadsym.export.functions import INNER_LAYOUT, OUTER_LAYOUT, inner_vector, outer_vector
@@ -213,7 +214,8 @@ def render_sources(cfg, precision, sizes, footprint="Not measured (the export wa
     index = {name: sum(s for _, s, _ in INNER_LAYOUT[:k]) for k, (name, _, _) in enumerate(INNER_LAYOUT)}
     outer_index = {name: sum(s for _, s, _ in OUTER_LAYOUT[:k]) for k, (name, _, _) in enumerate(OUTER_LAYOUT)}
     common = {
-        "design": cfg.design.name, "law": cfg.controller, "LAW": cfg.controller.upper(), "precision": precision,
+        # text from a design reaches C and Markdown only through that language's escape (quadsym.common.escape)
+        "design_c": c_comment(cfg.design.name), "design_md": markdown_code(cfg.design.name), "law": cfg.controller, "LAW": cfg.controller.upper(), "precision": precision,
         "PRECISION": precision.upper(), "real": "float" if precision == "float" else "double",
         "rate": f"{cfg.rate:g}", "inner_rate": f"{cfg.inner_rate:g}", "rate_int": f"{int(cfg.rate)}",
         "inner_rate_int": f"{int(cfg.inner_rate)}", "n_outer": len(outer), "n_inner": len(inner),

@@ -6,6 +6,8 @@
 import json
 from pathlib import Path
 
+from quadsym.common.escape import markdown_code
+
 __all__ = ["write_report"]
 
 
@@ -35,7 +37,7 @@ def write_report(gains, out):
     responses = outer_loop_responses(gains)
     outer_loop_response_plot(gains, responses, out / "response.png")
     lines = [
-        f"# quadsym demo: design `{gains.design.name}`",
+        f"# quadsym demo: design {markdown_code(gains.design.name)}",
         "",
         *_summary(gains, out),
         "## Gains",

@@ -9,6 +9,7 @@ import json
 import math
 
 from quadsym.common.errors import QuadsymError
+from quadsym.common.escape import markdown_code, toml_string
 
 __all__ = ["TUNE_FILES", "design_toml", "result_dict", "summary_lines", "markdown", "tradeoff_plot",
            "comparison_plot", "write_tune"]
@@ -59,7 +60,7 @@ def design_toml(design, name=None):
         raise QuadsymError("the design's attitude loop is neither a preset's nor the default: a design file "
                            "cannot hold it")
     v = design.vehicle.to_dict()
-    lines = ["# quadsym design file written by `quadsym tune`", f"name = {json.dumps(name)}"]
+    lines = ["# quadsym design file written by `quadsym tune`", f"name = {toml_string(name)}"]
     if base is not None:
         lines.append(f"preset = {json.dumps(base)}   # for its attitude loop; the vehicle below is written whole")
     lines += ["", "[vehicle]"]
@@ -197,7 +198,7 @@ def markdown(result):
 
     start, tuned = _axis_rows(result.start), _axis_rows(result.tuned)
     unit = "1/s" if result.objective == "decay" else "m"
-    lines = [f"# Tuned design `{result.tuned.name}` (from `{result.start.name}`)", "",
+    lines = [f"# Tuned design {markdown_code(result.tuned.name)} (from {markdown_code(result.start.name)})", "",
              f"Objective **{result.objective}** ({'decay rate of the slowest pole of the complete loop, maximised' if result.objective == 'decay' else 'mean RMS error over the missions, minimised'}): "
              f"{_fmt(result.objective_value('start'))} -> **{_fmt(result.objective_value('tuned'))} {unit}**. "
              f"Controller rate {result.rate:g} Hz; inner model {result.inner}"

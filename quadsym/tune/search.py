@@ -186,7 +186,7 @@ def _with_groups(design, values):
             wn[k], zeta[k], lam[k] = ax.natural_frequency, ax.damping_ratio, ax.lam
     from dataclasses import replace
 
-    return replace(design.with_overrides(wn=wn, zeta=zeta, lam=lam), name=f"{design.name}-tuned")
+    return replace(design.with_overrides(wn=wn, zeta=zeta, lam=lam), name=f"{design.name[:58]}-tuned")
 
 
 def _objective(claims, objective):
