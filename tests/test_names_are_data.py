@@ -76,7 +76,7 @@ def _design_file(tmp_path, name):
 @pytest.mark.parametrize("kind", ["c comment close", "preprocessor line", "markdown newline heading",
                                   "markdown table pipe", "toml quote"])
 @pytest.mark.parametrize("command", [
-    ["simulate", "--backend", "c", "--duration", "1"],
+    ["simulate", "--backend", "c", "--duration", "10"],
     ["export-c", "--out", "{out}"],
     ["verify", "--out", "{out}"],
     ["gains"],

@@ -8,14 +8,14 @@ and ``quadsym_sil_run``, the functions a firmware integrator calls.
 
 import ctypes
 import hashlib
-import shutil
 import subprocess
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from quadsym.sim.compile import CompileError, cache_directory, compiler_available
+from quadsym.sim.cache import load_trusted
+from quadsym.sim.compile import CompileError, compiler_available
 
 __all__ = ["CController", "flight_library"]
 
@@ -44,19 +44,18 @@ def _library(cfg, cc="cc"):
     files = {**generated, **render_sources(cfg, "double", sizes)}
     sources = ("quadsym_generated.c", "quadsym_controller.c", "quadsym_plant.c", "quadsym_sil.c")
     digest = hashlib.sha256("".join(files[k] for k in sorted(files) if k.endswith((".c", ".h"))).encode())
-    lib = cache_directory() / f"quadsym_export_{digest.hexdigest()[:16]}.so"
-    if not lib.exists():
+
+    def build(partial):
         with tempfile.TemporaryDirectory() as tmp:
             for name, text in files.items():
                 Path(tmp, name).write_text(text)
-            partial = Path(tmp, "lib.so")
             proc = subprocess.run([cc, "-O2", "-fPIC", "-shared", *STRICT_FLAGS, "-o", str(partial),
                                    *(str(Path(tmp, s)) for s in sources), "-lm"], capture_output=True, text=True)
-            if proc.returncode != 0:
-                raise CompileError(f"{cc} failed on the export: {proc.stderr.strip()[:2000]}")
-            shutil.copyfile(partial, str(lib) + ".part")
-            Path(str(lib) + ".part").replace(lib)
-    handle = ctypes.CDLL(str(lib))
+        if proc.returncode != 0:
+            raise CompileError(f"{cc} failed on the export: {proc.stderr.strip()[:2000]}")
+
+    # loaded only if the cache trusts it (this user's, private, hash-checked: quadsym.sim.cache)
+    handle = load_trusted(f"quadsym_export_{digest.hexdigest()[:16]}.so", build, lambda lib: ctypes.CDLL(str(lib)))
     handle.quadsym_controller_size.restype = ctypes.c_ulong
     handle.quadsym_init.restype = ctypes.c_int
     handle.quadsym_init.argtypes = [ctypes.c_void_p, ctypes.c_void_p]

@@ -1,8 +1,10 @@
 """Compile a CasADi Function to a shared library and load it back (generate -> build -> load).
 
 Used to run closed loops at C speed. Libraries are cached by a hash of the
-generated source, in ``$QUADSYM_CACHE`` or ``~/.cache/quadsym``; a compile
-failure raises :class:`CompileError` with the compiler's message.
+generated source, in ``$QUADSYM_CACHE`` or ``~/.cache/quadsym``, and loaded only
+when the cache trusts them (:mod:`quadsym.sim.cache`: this user's, private,
+hash-checked); a compile failure raises :class:`CompileError` with the
+compiler's message.
 
 :func:`compile_by_key` skips even building the Function when a library was
 compiled for the same key before: it is found by a digest of the key, of
@@ -19,24 +21,11 @@ import tempfile
 from pathlib import Path
 
 from quadsym.common.errors import CompileError
+from quadsym.sim.cache import cache_directory, load_trusted, read_index, trusted_library, warn, write_index
 
 __all__ = ["CompileError", "cache_directory", "compile_function", "compiler_available", "compile_by_key"]
 
 _FLAGS = ("-O3", "-fPIC", "-shared", "-std=c99")
-
-
-def cache_directory():
-    """Directory of compiled libraries (created if missing).
-
-    Returns
-    -------
-    pathlib.Path
-        ``$QUADSYM_CACHE`` if set, else ``~/.cache/quadsym``.
-    """
-    root = os.environ.get("QUADSYM_CACHE") or os.path.join(os.path.expanduser("~"), ".cache", "quadsym")
-    path = Path(root)
-    path.mkdir(parents=True, exist_ok=True)
-    return path
 
 
 def compiler_available(cc="cc"):
@@ -77,14 +66,19 @@ def compile_function(fn, cc="cc", flags=_FLAGS):
     CompileError
         If ``cc`` is not on PATH or the compilation fails.
     """
+    name, lib_name, build = _library(fn, cc, flags)
+    return _load(name, lib_name, build)
+
+
+def _load(name, lib_name, build):
+    """``casadi.external`` of the cached library ``lib_name`` (built by ``build`` when missing or untrusted)."""
     import casadi as ca
 
-    name, lib = _library(fn, cc, flags)
-    return ca.external(name, str(lib))
+    return load_trusted(lib_name, build, lambda lib: ca.external(name, str(lib)))
 
 
 def _library(fn, cc, flags):
-    """Generate and compile ``fn`` (or find the cached build): its name and the library's path."""
+    """Generate C for ``fn``: its name, the cache's library name (a digest of the source) and its build."""
     import casadi as ca
 
     if not compiler_available(cc):
@@ -96,21 +90,19 @@ def _library(fn, cc, flags):
         gen.generate(tmp + os.sep)
         source = Path(tmp, f"{name}.c").read_text()
     digest = hashlib.sha256((source + " ".join(flags) + cc).encode()).hexdigest()[:16]
-    cache = cache_directory()
-    lib = cache / f"{name}_{digest}.so"
-    if not lib.exists():
+
+    def build(partial):
         from quadsym.common.progress import status
 
-        status(f"compiling {name} to C with {cc} (first run only; cached in {cache})")
-        src = cache / f"{name}_{digest}.c"
-        src.write_text(source)
-        partial = cache / f"{name}_{digest}.so.part{os.getpid()}"
-        proc = subprocess.run([cc, *flags, "-o", str(partial), str(src), "-lm"], capture_output=True, text=True)
+        status(f"compiling {name} to C with {cc} (first run only; cached in {cache_directory()})")
+        with tempfile.TemporaryDirectory() as tmp:
+            src = Path(tmp, f"{name}_{digest}.c")
+            src.write_text(source)
+            proc = subprocess.run([cc, *flags, "-o", str(partial), str(src), "-lm"], capture_output=True, text=True)
         if proc.returncode != 0:
-            partial.unlink(missing_ok=True)
             raise CompileError(f"{cc} failed on {src.name}: {proc.stderr.strip()[:2000]}")
-        os.replace(partial, lib)  # atomic: concurrent builds never load a half-written library
-    return name, lib
+
+    return name, f"{name}_{digest}.so", build
 
 
 _SOURCE_DIGEST = []
@@ -154,13 +146,14 @@ def compile_by_key(key, build, cc="cc", flags=_FLAGS):
     import casadi as ca
 
     digest = hashlib.sha256("\n".join([key, _source_digest(), ca.__version__, cc, *flags]).encode()).hexdigest()[:20]
-    index = cache_directory() / f"key_{digest}.txt"
-    if index.exists():
-        name, _, lib = index.read_text().strip().partition("\n")
-        if name and Path(lib).exists():
-            return ca.external(name, lib)
-    name, lib = _library(build(), cc, flags)
-    partial = index.with_suffix(f".part{os.getpid()}")
-    partial.write_text(f"{name}\n{lib}\n")
-    os.replace(partial, index)  # atomic, as the library
-    return ca.external(name, str(lib))
+    found = read_index(digest)
+    if found is not None and trusted_library(found[1]) is not None:
+        try:
+            return ca.external(found[0], str(cache_directory() / found[1]))
+        except Exception as exc:  # noqa: BLE001 - casadi raises RuntimeError; rebuild below
+            warn(f"cached library {found[1]} failed to load ({str(exc).strip()[:200]}): rebuilding it")
+            (cache_directory() / found[1]).unlink(missing_ok=True)
+    name, lib_name, build_lib = _library(build(), cc, flags)
+    fn = _load(name, lib_name, build_lib)
+    write_index(digest, name, lib_name)
+    return fn
