@@ -114,7 +114,7 @@ def _needs_root():
 
 
 @pytest.mark.parametrize("case", ["other user's 0666", "other user's 0644 with a forged record", "ours 0644, hash differs",
-                                  "ours, group-writable, forged record"])
+                                  "ours, group-writable, forged record", "ours 0600, no record"])
 def test_a_planted_library_at_the_cached_name_is_never_loaded(cache, evil, case):
     evil_lib, marker = evil
     _ok(_run(SIM_SCRIPT, cache))
@@ -126,12 +126,18 @@ def test_a_planted_library_at_the_cached_name_is_never_loaded(cache, evil, case)
         lib = _plant(cache, evil_lib, 0o644, NOBODY, record=_sha256(evil_lib))
     elif case == "ours 0644, hash differs":
         lib = _plant(cache, evil_lib, 0o644)
-    else:
+    elif case == "ours, group-writable, forged record":
         lib = _plant(cache, evil_lib, 0o664, record=_sha256(evil_lib))
+    else:  # as a quadsym from before hash records left it: rebuilt quietly, never loaded
+        lib = _plant(cache, evil_lib, 0o600)
+        (cache / (lib.name + ".sha256")).unlink()
     proc = _ok(_run(SIM_SCRIPT, cache))
     assert not marker.exists(), "the planted library's constructor ran"
     warnings = [line for line in proc.stderr.splitlines() if "warning" in line]
-    assert len(warnings) == 1 and lib.name in warnings[0] and "rebuilding" in warnings[0], proc.stderr
+    if case == "ours 0600, no record":
+        assert warnings == [], proc.stderr
+    else:
+        assert len(warnings) == 1 and lib.name in warnings[0] and "rebuilding" in warnings[0], proc.stderr
     assert lib.stat().st_uid == os.geteuid() and _sha256(lib) == (cache / (lib.name + ".sha256")).read_text().strip()
     assert _sha256(lib) != _sha256(evil_lib)
 

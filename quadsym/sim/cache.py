@@ -168,6 +168,8 @@ def trusted_library(name):
     record = lib.with_name(lib.name + ".sha256")
     if why is None:
         why_record = _why_untrusted(record)
+        if why_record == "missing":
+            return None  # built by a quadsym before hash records (or planted): rebuilt quietly, never loaded
         if why_record is not None:
             why = f"without a trusted hash record ({why_record})"
     if why is None:
