@@ -136,3 +136,23 @@ def test_missing_c_compiler_is_one_line(quadsym_exe, clean_env, tmp_path):
     assert len(done.stderr.strip().splitlines()) == 1 and "C compiler" in done.stderr and "Traceback" not in done.stderr
     done = subprocess.run(argv + ["--json"], capture_output=True, text=True, env=env)
     assert done.returncode == 0, done.stderr
+
+
+def test_version_is_the_installed_distributions(quadsym_exe, clean_env):
+    """``quadsym --version``: the version the package metadata (pyproject.toml) gives, exit 0."""
+    import importlib.metadata
+    import subprocess
+
+    proc = subprocess.run([quadsym_exe, "--version"], capture_output=True, text=True, timeout=60, env=clean_env)
+    assert proc.returncode == 0 and proc.stdout.strip() == f"quadsym {importlib.metadata.version('quadsym')}"
+
+
+def test_human_output_has_no_python_literals(quadsym_exe, clean_env):
+    """No ``None``/``True``/``False`` in what a person reads (the values missing say ``n/a``)."""
+    import subprocess
+
+    proc = subprocess.run([quadsym_exe, "simulate", "--scenario", "waypoints", "--duration", "10"], capture_output=True,
+                          text=True, timeout=300, env=clean_env)
+    assert proc.returncode == 0, proc.stderr
+    words = set(proc.stdout.split())
+    assert not words & {"None", "True", "False"}, proc.stdout

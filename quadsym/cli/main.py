@@ -33,7 +33,10 @@ def build_parser():
     CommandParser
         The parser; each subcommand sets ``args.run``.
     """
+    from quadsym.common.version import __version__
+
     parser = CommandParser(prog="quadsym", description="Backstepping-designed PID for quadrotors.")
+    parser.add_argument("--version", action="version", version=f"quadsym {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=CommandParser)
     sub.required = True
     for command in COMMANDS:

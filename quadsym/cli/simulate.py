@@ -129,7 +129,9 @@ def _run(args):
               + ("" if design.inner.builtin else f", through the inner model ({design.inner.kind})"))
         for key, value in report.items():
             if key not in ("scenario", "controller", "paths", "failures"):
-                print(f"  {key:<18} {value if not isinstance(value, float) else f'{value:.6g}'}")
+                shown = ("n/a" if value is None else "yes" if value is True else "no" if value is False
+                         else f"{value:.6g}" if isinstance(value, float) else value)
+                print(f"  {key:<19} {shown}")
         for failure in result.failures:
             print(f"  FAILED {failure.kind} at t = {failure.t:.6g} s: {failure.value:.6g} beyond {failure.bound:.6g}")
         for name, path in paths.items():
