@@ -92,3 +92,23 @@ def test_to_dict_schema():
     for axis in d["axes"].values():
         assert set(axis) == {"wn", "zeta", "lam", "Kr", "Ki", "P", "I", "D", "roots"}
         assert len(axis["roots"]) == 3 and all(len(r) == 2 for r in axis["roots"])
+
+
+@pytest.mark.parametrize("wn", [1.26, 30.6, 120.0])
+def test_gains_table_columns_never_run_together(wn):
+    """A fast outer design (the paper's way on a PX4 attitude loop gives wn 30) has I in the thousands: every
+    row still splits into the header's columns, and each number reads back as the gain it shows."""
+    from quadsym.outputs.gains_text import gains_table
+
+    base = preset("ardrone2")
+    design = base.with_overrides(wn=wn, zeta=0.9)
+    gains = design_gains(design)
+    lines = gains_table(gains).splitlines()
+    header = lines[1].split()[:9]
+    assert header == ["axis", "wn", "zeta", "lam", "Kr", "Ki", "P", "I", "D"]
+    for line, (axis, g) in zip(lines[2:5], gains.axes.items()):
+        fields = line.split()
+        assert fields[0] == axis
+        shown = [float(f) for f in fields[1:9]]
+        want = [g.natural_frequency, g.damping_ratio, g.lam, g.kr, g.ki, g.p, g.i, g.d]
+        assert shown == pytest.approx(want, rel=1e-3, abs=6e-4)

@@ -39,15 +39,20 @@ def gains_table(gains):
         The table, lines separated by newlines, without a final newline.
     """
     vehicle = gains.design.vehicle
+    header = ("wn", "zeta", "lam", "Kr", "Ki", "P", "I", "D")
+    widths = [7, 7, 7, 9, 9, 9, 9, 9]
+    rows = []
+    for axis, g in gains.axes.items():
+        values = (g.natural_frequency, g.damping_ratio, g.lam, g.kr, g.ki, g.p, g.i, g.d)
+        rows.append((axis, [f"{v:.3f}" if k < 3 else f"{v:.4f}" for k, v in enumerate(values)], format_roots(g.roots)))
+    for _, cells, _ in rows:  # a column widens for a large value: at least one space between any two
+        widths = [max(w, len(c) + 1) for w, c in zip(widths, cells)]
     lines = [
         f"design {gains.design.name}: m = {vehicle.mass:g} kg, g = {vehicle.gravity:g} m/s^2",
-        f"{'axis':<5}{'wn':>7}{'zeta':>7}{'lam':>7}{'Kr':>9}{'Ki':>9}{'P':>9}{'I':>9}{'D':>9}   closed-loop roots",
+        f"{'axis':<5}" + "".join(f"{h:>{w}}" for h, w in zip(header, widths)) + "   closed-loop roots",
     ]
-    for axis, g in gains.axes.items():
-        lines.append(
-            f"{axis:<5}{g.natural_frequency:>7.3f}{g.damping_ratio:>7.3f}{g.lam:>7.3f}"
-            f"{g.kr:>9.4f}{g.ki:>9.4f}{g.p:>9.4f}{g.i:>9.4f}{g.d:>9.4f}   {format_roots(g.roots)}"
-        )
+    for axis, cells, roots in rows:
+        lines.append(f"{axis:<5}" + "".join(f"{c:>{w}}" for c, w in zip(cells, widths)) + f"   {roots}")
     lines += [
         "units: wn rad/s, lam 1/s, Kr kg/s, Ki kg/s^2 (eq. 15); P rad/m, I rad/(m s), D rad s/m on x, y",
         "       (eq. 29; on z the same gains act on mu_d/(m g)); roots 1/s of s^3 + gD s^2 + gP s + gI",
