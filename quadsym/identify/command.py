@@ -143,7 +143,7 @@ def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_
     for axis in axes:
         spread = [float(np.std(s.setpoints[axis])) for s in segments]
         used = [s for s, sd in zip(segments, spread) if sd >= min_excitation]
-        warnings = []
+        warnings = [w for sel in selections for w in sel.warnings]
         if not used:
             used = segments
             warnings.append(f"{axis} not excited: setpoint std {max(spread):.4g} rad below {min_excitation} rad in "

@@ -6,11 +6,20 @@ angles. The setpoint angles (``roll_body``, ``pitch_body``, or the Euler angles 
 in the same frames. Going to a z-up world with an FLU body keeps the sign of roll and changes the
 sign of pitch, of the setpoint and of the attitude alike, so the fit setpoint -> angle (a gain,
 a dead time and the dynamics) does not depend on the convention.
+
+Every file is checked before it is read: it must be a regular file (a FIFO, a socket or a device
+named ``*.csv`` is refused, never opened for a blocking read) no larger than the cap of its kind,
+:data:`MAX_CSV_BYTES` (128 MiB, about five hours of a 92 Hz attitude topic) for a CSV and
+:data:`MAX_ULOG_BYTES` (1 GiB) for a ULog; a CSV line may be at most :data:`MAX_LINE_BYTES`
+(64 KiB: a ulog2csv header of a few hundred columns is a few KiB). A larger file is refused with
+one line saying so, before any parsing, so the memory a read takes is bounded by the cap.
 """
 
 import contextlib
 import io
+import os
 import re
+import stat
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +28,14 @@ import numpy as np
 
 from . import IdentificationError
 
-__all__ = ["FlightLog", "euler_from_quaternion", "read_logs"]
+__all__ = ["FlightLog", "MAX_CSV_BYTES", "MAX_LINE_BYTES", "MAX_ULOG_BYTES", "euler_from_quaternion", "read_logs"]
+
+#: Largest CSV read (bytes).
+MAX_CSV_BYTES = 128 << 20
+#: Largest ULog file read (bytes).
+MAX_ULOG_BYTES = 1 << 30
+#: Longest line of a CSV (bytes, newline included).
+MAX_LINE_BYTES = 64 << 10
 
 _Q = [f"q[{i}]" for i in range(4)]
 _QD = [f"q_d[{i}]" for i in range(4)]
@@ -115,13 +131,16 @@ def read_logs(paths):
     for path in map(Path, paths):
         if path.is_dir():
             found = sorted(p for p in path.iterdir() if p.suffix.lower() in (".ulg", ".csv"))
+            for p in found:
+                _check_regular(p)
             # in a full ulog2csv export, other topics can look alike (vehicle_attitude_groundtruth,
             # mc_virtual_attitude_setpoint): where the topics are named, the names decide
             named = any(_TOPIC.match(p.name) for p in found)
             files += [(p, "named" if named else "scanned") for p in found]
             if not found:
                 raise IdentificationError(f"paths: directory {path} holds no .ulg or .csv file")
-        elif path.is_file():
+        elif path.exists():
+            _check_regular(path)
             files.append((path, ""))
         else:
             raise IdentificationError(f"paths must be existing files or directories, got {str(path)!r} (no such file or directory)")
@@ -144,11 +163,77 @@ def read_logs(paths):
     return logs
 
 
-def _header(path):
+def _check_regular(path):
+    """Refuse a path that is not a regular file (``stat`` follows a symbolic link; nothing is opened)."""
     try:
-        with open(path, newline="") as handle:
-            return [name.strip() for name in handle.readline().strip().split(",")]
-    except (OSError, UnicodeDecodeError) as exc:
+        mode = os.stat(path).st_mode
+    except OSError as exc:
+        raise IdentificationError(f"{path}: unreadable ({exc.__class__.__name__})") from None
+    if not stat.S_ISREG(mode):
+        kind = "a FIFO" if stat.S_ISFIFO(mode) else "a socket" if stat.S_ISSOCK(mode) else \
+            "a directory" if stat.S_ISDIR(mode) else "a device or special file"
+        raise IdentificationError(f"paths: {path} is {kind}; allowed: regular .ulg and .csv files "
+                                  "(or a directory of them)")
+
+
+def _open_checked(path, cap):
+    """An open binary handle of a regular file of at most ``cap`` bytes.
+
+    Opened non-blocking and checked with ``fstat`` on the open descriptor, so a file swapped for
+    a FIFO after :func:`_check_regular` is still refused and the open never waits for a writer.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise IdentificationError(f"{path}: unreadable ({exc.__class__.__name__})") from None
+    handle = os.fdopen(fd, "rb")
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode):
+        handle.close()
+        raise IdentificationError(f"paths: {path} is not a regular file; allowed: regular .ulg and .csv files")
+    if info.st_size > cap:
+        handle.close()
+        raise IdentificationError(f"{path}: a log file may be at most {cap >> 20} MiB, this one is "
+                                  f"{info.st_size / 2 ** 20:.1f} MiB; split it or keep only the attitude topics")
+    return handle
+
+
+def _read_bytes(path, cap, limit=None):
+    """The bytes of a regular file of at most ``cap`` bytes, or of its first ``limit`` bytes."""
+    with _open_checked(path, cap) as handle:
+        try:
+            data = handle.read(cap + 1 if limit is None else min(limit, cap + 1))
+        except OSError as exc:
+            raise IdentificationError(f"{path}: unreadable ({exc.__class__.__name__})") from None
+    if len(data) > cap:  # grew while read
+        raise IdentificationError(f"{path}: a log file may be at most {cap >> 20} MiB")
+    return data
+
+
+def _header(path):
+    head = _read_bytes(path, MAX_CSV_BYTES, limit=MAX_LINE_BYTES)
+    end = head.find(b"\n")
+    if end < 0 and len(head) >= MAX_LINE_BYTES:
+        raise IdentificationError(f"{path}: a CSV line may be at most {MAX_LINE_BYTES >> 10} KiB; the first "
+                                  "line is longer (not a flight log's header)")
+    try:
+        line = (head if end < 0 else head[:end]).decode()
+    except UnicodeDecodeError as exc:
+        raise IdentificationError(f"{path}: unreadable ({exc.__class__.__name__})") from None
+    return [name.strip() for name in line.strip().split(",")]
+
+
+def _text(path):
+    """The text of a CSV within the caps: every line at most MAX_LINE_BYTES."""
+    data = _read_bytes(path, MAX_CSV_BYTES)
+    ends = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 10)
+    longest = int(np.diff(np.concatenate(([-1], ends, [len(data)]))).max())
+    if longest > MAX_LINE_BYTES:
+        raise IdentificationError(f"{path}: a CSV line may be at most {MAX_LINE_BYTES >> 10} KiB, one is "
+                                  f"{longest / 2 ** 10:.0f} KiB")
+    try:
+        return data.decode()
+    except UnicodeDecodeError as exc:
         raise IdentificationError(f"{path}: unreadable ({exc.__class__.__name__})") from None
 
 
@@ -171,10 +256,11 @@ def _load(path, wanted):
     """Columns of ``wanted`` that the CSV has, as float arrays (at least two rows)."""
     columns = _header(path)
     present = [name for name in wanted if name in columns]
+    text = _text(path)
     try:
         with warnings.catch_warnings():  # numpy warns on an empty file; reported below
             warnings.simplefilter("ignore")
-            table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2,
+            table = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2,
                                usecols=[columns.index(name) for name in present])
     except ValueError as exc:
         raise IdentificationError(f"{path}: values must be numbers ({str(exc).splitlines()[0][:80]})") from None
@@ -219,8 +305,10 @@ def _read_ulog(path):
         raise IdentificationError(f"{path}: reading .ulg needs pyulog (pip install pyulog)") from None
     topics = ["vehicle_attitude", "vehicle_attitude_setpoint", "actuator_armed", "vehicle_status"]
     try:
-        with contextlib.redirect_stdout(io.StringIO()):  # pyulog prints its warnings
-            ulog = ULog(str(path), topics)
+        with _open_checked(path, MAX_ULOG_BYTES) as handle, contextlib.redirect_stdout(io.StringIO()):
+            ulog = ULog(handle, topics)  # pyulog prints its warnings
+    except IdentificationError:
+        raise
     except Exception as exc:  # pyulog raises several kinds on a bad file
         raise IdentificationError(f"{path}: not a readable ULog file ({exc.__class__.__name__}: {exc})"[:200]) from None
     data = {d.name: {k: np.asarray(v, dtype=float) for k, v in d.data.items()} for d in ulog.data_list if d.multi_id == 0}
