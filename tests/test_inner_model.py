@@ -145,3 +145,71 @@ def test_inner_from_table_is_the_file_form():
     assert inner_from_table(model.to_table()) == model
     with pytest.raises(DesignFileError, match=r"fit: inner\.pitch\.gain"):
         inner_from_table({**table, "pitch": {**SECOND, "gain": -1}}, source="fit")
+
+
+# --- the identified interval (issue 20): [inner.<channel>.interval] -----------------------------------------------
+
+INTERVAL = {"wn": [23.0, 27.5], "zeta": [0.6, 0.8], "delay_s": [0.0, 0.03]}
+
+
+def test_interval_is_read_validated_and_round_trips(tmp_path):
+    data = _mapping(pitch={**SECOND, "interval": dict(INTERVAL)},
+                    roll={"model": "first-order", "tau_s": 0.05, "interval": {"tau_s": [0.04, 0.07]}})
+    design = design_from_mapping(data)
+    assert design.inner.pitch.interval == {"wn": (23.0, 27.5), "zeta": (0.6, 0.8), "delay_s": (0.0, 0.03)}
+    assert design.inner.roll.interval == {"tau_s": (0.04, 0.07)}
+    assert design.inner.thrust is None and design_from_mapping(_mapping()).inner.pitch.interval == {}
+    text = design_to_toml(design)
+    assert "[inner.pitch.interval]\nwn = [23.0, 27.5]\n" in text
+    assert tomllib.loads(text)["inner"]["pitch"]["interval"] == INTERVAL
+    path = tmp_path / "d.toml"
+    path.write_text(text)
+    back = load_design(path)
+    assert back == design and back.inner.pitch.interval == design.inner.pitch.interval
+    # an interval is part of equality: a design without it is another design
+    assert back != design_from_mapping(_mapping(roll={"model": "first-order", "tau_s": 0.05}))
+    # a model of the interval: the parameters replaced, no interval
+    corner = design.inner.pitch.at({"wn": 23.0, "delay_s": 0.03})
+    assert (corner.natural_frequency, corner.damping_ratio, corner.delay, corner.interval) == (23.0, 0.7, 0.03, {})
+
+
+@pytest.mark.parametrize("interval, key", [
+    ({"wn": [27.0, 23.0]}, "inner.pitch.interval.wn"),  # inverted
+    ({"wn": [26.0, 27.0]}, "inner.pitch.interval.wn"),  # does not hold the value 25
+    ({"wn": [25.0, 25.0 - 1e-9]}, "inner.pitch.interval.wn"),  # empty
+    ({"wn": [0.0, 30.0]}, "inner.pitch.interval.wn"),  # wn > 0
+    ({"zeta": [-0.1, 0.8]}, "inner.pitch.interval.zeta"),
+    ({"delay_s": [-0.01, 0.03]}, "inner.pitch.interval.delay_s"),  # delay >= 0
+    ({"gain": [0.9, float("inf")]}, "inner.pitch.interval.gain"),
+    ({"gain": [float("nan"), 1.0]}, "inner.pitch.interval.gain"),
+    ({"wn": [23.0]}, "inner.pitch.interval.wn"),
+    ({"wn": 24.0}, "inner.pitch.interval.wn"),
+    ({"wn": [23.0, "fast"]}, "inner.pitch.interval.wn"),
+    ({"tau_s": [0.1, 0.2]}, "inner.pitch.interval.'tau_s'"),  # not a key of the second-order form
+])
+def test_bad_interval_names_the_field(interval, key):
+    with pytest.raises(DesignFileError, match=key.replace(".", r"\.")):
+        design_from_mapping(_mapping(pitch={**SECOND, "interval": interval}))
+
+
+def test_api_interval_is_checked_with_parameter_error():
+    with pytest.raises(ParameterError, match=r"inner\.roll\.interval\.delay_s"):
+        InnerAxis("second-order", natural_frequency=20.0, damping_ratio=0.5, delay=0.02,
+                  interval={"delay_s": (0.03, 0.04)}, name="inner.roll")
+    with pytest.raises(ParameterError, match=r"inner\.roll\.interval\.wn"):
+        InnerAxis("first-order", tau=0.1, interval={"wn": (1.0, 2.0)}, name="inner.roll")
+    axis = InnerAxis("second-order", natural_frequency=20.0, damping_ratio=0.5, interval={"zeta": [0.4, 0.6]})
+    assert axis.interval == {"zeta": (0.4, 0.6)} and hash(axis) == hash(axis.at({}))
+
+
+def test_cli_refuses_a_bad_interval_in_one_line(quadsym_exe, tmp_path):
+    import subprocess
+
+    good = design_from_mapping(_mapping(pitch={**SECOND, "interval": {"wn": [23.0, 27.5]}}))
+    text = design_to_toml(good)
+    path = tmp_path / "bad.toml"
+    path.write_text(text.replace("wn = [23.0, 27.5]", "wn = [27.5, 23.0]"))
+    done = subprocess.run([quadsym_exe, "gains", "--design", str(path)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and done.stdout == ""
+    assert len(done.stderr.splitlines()) == 1 and "inner.pitch.interval.wn" in done.stderr
+    assert "Traceback" not in done.stderr

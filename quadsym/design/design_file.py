@@ -34,6 +34,9 @@ all axes or a list of three for x, y, z)::
     lag_s = 0.072             # s (optional, second-order: a first-order lag in series, e.g. the motors)
     delay_s = 0.01            # s (optional, default 0)
     gain = 1.0                # angle per angle set-point (optional, default 1)
+    [inner.pitch.interval]    # optional: the identified interval [lo, hi] of any of the channel's keys
+    wn = [23.0, 27.0]         # lo <= value <= hi, finite, in the key's valid range; verify and tune
+    delay_s = [0.005, 0.015]  # certify and optimise over its corners and samples
     [inner.roll]
     model = "first-order"     # optional: this channel's own form
     tau_s = 0.05              # s (first-order)
@@ -51,7 +54,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from quadsym.common.errors import DesignFileError, QuadsymError, UnknownPresetError
-from quadsym.design.inner import AXIS_KINDS, CHANNELS, INNER_KINDS, InnerAxis, InnerModel
+from quadsym.design.inner import AXIS_KEYS, AXIS_KINDS, CHANNELS, INNER_KINDS, InnerAxis, InnerModel
 from quadsym.design.params import AXES, DEFAULT_ATTITUDE, AxisDesign, Design, Vehicle
 from quadsym.design.presets import preset
 
@@ -72,8 +75,7 @@ _VEHICLE_KEYS = {
 _OPTIONAL_VEHICLE_KEYS = {"g", "max_rotor_speed", "motor_time_constant"}
 _DESIGN_KEYS = {"wn", "zeta", "lam"}
 _INNER_KEYS = {"model", *CHANNELS}
-_CHANNEL_KEYS = {"first-order": {"model", "tau_s", "delay_s", "gain"},
-                 "second-order": {"model", "wn", "zeta", "lag_s", "delay_s", "gain"}}
+_CHANNEL_KEYS = {form: {"model", "interval", *keys} for form, keys in AXIS_KEYS.items()}
 _ATTITUDE_AXES = ("roll", "pitch", "yaw")
 
 
@@ -142,12 +144,20 @@ def _inner(table, source):
                                   f"got {form!r}")
         _check_keys(f"inner.{channel}", sub, _CHANNEL_KEYS[form], source)
         for key, value in sub.items():
-            if key != "model" and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            if key not in ("model", "interval") and (isinstance(value, bool) or not isinstance(value, (int, float))):
                 raise DesignFileError(f"{source}: inner.{channel}.{key} must be a number, got {value!r}")
+        interval = sub.get("interval", {})
+        _check_keys(f"inner.{channel}.interval", interval, AXIS_KEYS[form], source)
+        for key, pair in interval.items():
+            if not isinstance(pair, list) or len(pair) != 2 or any(
+                    isinstance(v, bool) or not isinstance(v, (int, float)) for v in pair):
+                raise DesignFileError(f"{source}: inner.{channel}.interval.{key} must be a pair [lo, hi] of numbers, "
+                                      f"got {pair!r}")
         try:
             channels[channel] = InnerAxis(form, tau=sub.get("tau_s"), natural_frequency=sub.get("wn"),
                                           damping_ratio=sub.get("zeta"), delay=sub.get("delay_s", 0.0),
                                           gain=sub.get("gain", 1.0), lag=sub.get("lag_s", 0.0),
+                                          interval={k: tuple(v) for k, v in interval.items()},
                                           name=f"inner.{channel}")
         except ParameterError as exc:
             raise DesignFileError(f"{source}: {exc}") from exc
@@ -229,8 +239,13 @@ def design_to_toml(design):
         lines += ["", "[inner]", f"model = {_toml_value(table['model'])}"]
         for channel in CHANNELS:
             if channel in table:
+                sub = dict(table[channel])
+                interval = sub.pop("interval", {})
                 lines += ["", f"[inner.{channel}]"]
-                lines += [f"{key} = {_toml_value(value)}" for key, value in table[channel].items()]
+                lines += [f"{key} = {_toml_value(value)}" for key, value in sub.items()]
+                if interval:
+                    lines += ["", f"[inner.{channel}.interval]"]
+                    lines += [f"{key} = {_toml_value(pair)}" for key, pair in interval.items()]
     return "\n".join(lines) + "\n"
 
 

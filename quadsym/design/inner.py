@@ -29,14 +29,14 @@ Pitch drives x and roll drives y (the paper, eqs. 26-27).
 """
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from numbers import Real
 
 from quadsym.common.checks import positive as _positive
 from quadsym.common.errors import ParameterError
 
-__all__ = ["INNER_KINDS", "AXIS_KINDS", "CHANNELS", "AXIS_CHANNEL", "InnerAxis", "InnerModel", "BUILTIN",
-           "first_order_inner"]
+__all__ = ["INNER_KINDS", "AXIS_KINDS", "CHANNELS", "AXIS_CHANNEL", "AXIS_KEYS", "InnerAxis", "InnerModel",
+           "BUILTIN", "first_order_inner"]
 
 #: Values of ``[inner] model``.
 INNER_KINDS = ("builtin", "first-order", "second-order")
@@ -49,6 +49,16 @@ CHANNELS = ("roll", "pitch", "yaw", "thrust")
 
 #: Which channel carries which outer axis: pitch drives x, roll drives y (eqs. 26-27), thrust z.
 AXIS_CHANNEL = {"x": "pitch", "y": "roll", "z": "thrust"}
+
+#: The TOML keys of each form's parameters, each with its attribute, its unit and whether it must be > 0
+#: (otherwise >= 0). The keys an interval may bound.
+AXIS_KEYS = {
+    "first-order": {"tau_s": ("tau", "s", False), "delay_s": ("delay", "s", False),
+                    "gain": ("gain", "dimensionless", True)},
+    "second-order": {"wn": ("natural_frequency", "rad/s", True), "zeta": ("damping_ratio", "", True),
+                     "lag_s": ("lag", "s", False), "delay_s": ("delay", "s", False),
+                     "gain": ("gain", "dimensionless", True)},
+}
 
 
 def _non_negative(name, value, unit):
@@ -84,6 +94,12 @@ class InnerAxis:
         Static gain (angle per angle set-point, dimensionless), > 0. Default 1.
     lag : float, optional
         Second-order form only: a first-order lag in series (s), >= 0. Default 0.
+    interval : mapping, optional
+        The identified interval of some parameters: TOML key of the form's parameter (``tau_s``,
+        ``wn``, ``zeta``, ``lag_s``, ``delay_s``, ``gain``; see :data:`AXIS_KEYS`) -> ``(lo, hi)`` in
+        the parameter's unit, with lo <= value <= hi, both finite and in the parameter's valid range.
+        Empty (the default): the point estimate only. Kept as a dict of float pairs in
+        :data:`AXIS_KEYS` order; not part of the hash.
     name : str, optional
         Where the values come from in error messages, e.g. ``"inner.pitch"``.
 
@@ -91,7 +107,9 @@ class InnerAxis:
     ------
     ParameterError
         A value out of range, or a parameter the form does not have; the
-        message names ``name.key`` (``tau_s``, ``wn``, ``zeta``, ``lag_s``, ``delay_s``, ``gain``).
+        message names ``name.key`` (``tau_s``, ``wn``, ``zeta``, ``lag_s``, ``delay_s``, ``gain``),
+        or ``name.interval.key`` for a bad interval (unknown key, not a pair, non-finite, inverted,
+        not containing the value, or outside the valid range).
     """
 
     kind: str
@@ -101,6 +119,7 @@ class InnerAxis:
     delay: float = 0.0
     gain: float = 1.0
     lag: float = 0.0
+    interval: dict = field(default_factory=dict, hash=False)
     name: str = field(default="inner", compare=False)
 
     def __post_init__(self):
@@ -128,6 +147,71 @@ class InnerAxis:
             set_(self, "lag", _non_negative(f"{where}.lag_s", self.lag, "s"))
         set_(self, "delay", _non_negative(f"{where}.delay_s", self.delay, "s"))
         set_(self, "gain", _positive(f"{where}.gain", self.gain, "dimensionless"))
+        set_(self, "interval", self._checked_interval())
+
+    def _checked_interval(self):
+        """The interval as a dict ``key -> (lo, hi)`` of floats in :data:`AXIS_KEYS` order, checked."""
+        where = f"{self.name}.interval"
+        given = self.interval
+        if given is None:
+            return {}
+        if not hasattr(given, "items"):
+            raise ParameterError(where, given, "a mapping of parameter keys to (lo, hi) pairs")
+        keys = AXIS_KEYS[self.kind]
+        unknown = sorted(str(k) for k in given if k not in keys)
+        if unknown:
+            raise ParameterError(f"{where}.{unknown[0]}", given[unknown[0]],
+                                 f"a key of the {self.kind} form ({', '.join(keys)})")
+        out = {}
+        for key, (attr, unit, strict) in keys.items():
+            if key not in given:
+                continue
+            pair, value = given[key], getattr(self, attr)
+            name = f"{where}.{key}"
+            if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+                raise ParameterError(name, pair, f"a pair [lo, hi] ({unit or 'dimensionless'})")
+            bound = "> 0" if strict else ">= 0"
+            allowed = f"[lo, hi] of finite numbers {bound} with lo <= {value!r} <= hi ({unit or 'dimensionless'})"
+            try:
+                lo, hi = (_non_negative(name, v, unit) for v in pair)
+            except ParameterError:
+                raise ParameterError(name, pair, allowed) from None
+            if (strict and lo <= 0) or not lo <= value <= hi:
+                raise ParameterError(name, pair, allowed)
+            out[key] = (lo, hi)
+        return out
+
+    def value(self, key):
+        """The value of a parameter by its TOML key (``wn``, ``zeta``, ``tau_s``, ``lag_s``, ``delay_s``, ``gain``).
+
+        Parameters
+        ----------
+        key : str
+            A key of this form (:data:`AXIS_KEYS`).
+
+        Returns
+        -------
+        float
+            The point value, in the key's unit.
+        """
+        return getattr(self, AXIS_KEYS[self.kind][key][0])
+
+    def at(self, values):
+        """This channel with some parameters replaced (by TOML key), without its interval.
+
+        Parameters
+        ----------
+        values : mapping
+            TOML key -> value, e.g. ``{"wn": 13.8, "delay_s": 0.02}``.
+
+        Returns
+        -------
+        InnerAxis
+            The channel at those values (validated), ``interval`` empty: one model of the interval.
+        """
+        keys = AXIS_KEYS[self.kind]
+        fields = {keys[k][0]: v for k, v in values.items()}
+        return replace(self, interval={}, **fields)
 
     @property
     def lag_coefficients(self):
@@ -174,7 +258,8 @@ class InnerAxis:
         Returns
         -------
         dict
-            ``model`` and ``tau_s`` (s) or ``wn`` (rad/s) and ``zeta``; ``delay_s`` (s), ``gain``.
+            ``model`` and ``tau_s`` (s) or ``wn`` (rad/s) and ``zeta``; ``delay_s`` (s), ``gain``;
+            ``interval`` (key -> ``[lo, hi]``) when there is one.
         """
         table = {"model": self.kind}
         if self.kind == "first-order":
@@ -186,6 +271,8 @@ class InnerAxis:
                 table["lag_s"] = self.lag
         table["delay_s"] = self.delay
         table["gain"] = self.gain
+        if self.interval:
+            table["interval"] = {key: list(pair) for key, pair in self.interval.items()}
         return table
 
     def describe(self):
