@@ -286,8 +286,9 @@ def test_outputs_are_written_and_not_overwritten_without_force(files, tmp_path):
         ["identified.toml", "identify.json", "fit_roll.png", "fit_pitch.png", "bode.png", "report.md"])
     design = tomllib.loads((out / "identified.toml").read_text())
     assert design["inner"]["model"] == "second-order"
-    assert set(design["inner"]["roll"]) == {"wn", "zeta", "delay_s", "gain"}
+    assert set(design["inner"]["roll"]) == {"wn", "zeta", "delay_s", "gain", "interval"}
     assert design["inner"]["pitch"]["wn"] == pytest.approx(result.axes["pitch"].params["wn"], rel=1e-5)
+    assert design["inner"]["pitch"]["interval"] == result.to_json()["axes"]["pitch"]["interval"]
     assert "fit" in (out / "identified.toml").read_text().splitlines()[2]
     assert json.loads((out / "identify.json").read_text()) == json.loads(json.dumps(result.to_json()))
     assert all((out / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for f in ("fit_roll.png", "bode.png"))
@@ -410,6 +411,8 @@ def test_cli_writes_outputs_and_refuses_to_overwrite(files, tmp_path, capsys):
     (["identify", "no-such-file.ulg"], "no-such-file"),
     (["identify", "{plain}", "--axis", "yaw"], "axis"),
     (["identify", "{plain}", "--model", "third-order"], "--model"),
+    (["identify", "{plain}", "--window", "0.5"], "--window"),
+    (["identify", "{plain}", "--window", "nan"], "--window"),
 ])
 def test_cli_bad_input_is_one_line_exit_2(files, capsys, argv, word):
     argv = [a.format(plain=files["plain"]) for a in argv]

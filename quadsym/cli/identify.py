@@ -15,6 +15,8 @@ def _arguments(parser):
     parser.add_argument("--axis", default="roll,pitch", metavar="AXES", help="roll, pitch or roll,pitch (default both)")
     parser.add_argument("--model", choices=("second-order", "first-order"), default="second-order",
                         help="setpoint -> angle model with gain and dead time (default second-order)")
+    parser.add_argument("--window", type=float, default=30.0, metavar="S",
+                        help="length of the overlapping windows fitted for the interval (s, default 30)")
     parser.add_argument("--vehicle", default="ardrone2", metavar="NAME",
                         help="preset whose vehicle and outer design identified.toml starts from (default ardrone2)")
     parser.add_argument("--out", metavar="DIR", help="write identified.toml, identify.json, figures and report.md")
@@ -36,7 +38,7 @@ def _run(args):
     from quadsym.design.presets import preset
 
     preset(args.vehicle)  # an unknown vehicle is refused before the work
-    result = identify(args.paths, axes=args.axis, model=args.model)
+    result = identify(args.paths, axes=args.axis, model=args.model, window_s=args.window)
     written = str(write_outputs(result, args.out, force=args.force, vehicle=args.vehicle)) if args.out else None
     if args.json:
         print(json.dumps({**result.to_json(), "out": written}))

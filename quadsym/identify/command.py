@@ -1,7 +1,9 @@
-"""Core of ``quadsym identify PATH... [--axis roll,pitch] [--model ...] [--json] [--out DIR] [--force]``.
+"""Core of ``quadsym identify PATH... [--axis roll,pitch] [--model ...] [--window S] [--json] [--out DIR] [--force]``.
 
-:func:`identify` reads the logs, selects their flight segments and fits each axis;
-:func:`write_outputs` writes the design-file fragment, the JSON, the figures and a report.
+:func:`identify` reads the logs, selects their flight segments and fits each axis over all of
+them (the estimate), then again on every segment and on overlapping windows within long ones
+(the interval, :mod:`quadsym.identify.interval`); :func:`write_outputs` writes the design file
+(its ``[inner.<axis>.interval]`` tables carry the interval), the JSON, the figures and a report.
 """
 
 import json
@@ -14,8 +16,9 @@ import numpy as np
 
 from . import IdentificationError, OutputExistsError
 from .fit import BOUNDS, MODELS, fit_axis, frequency_response
+from .interval import DISAGREE_SIGMA, disagreement, hull, informs
 from .logs import read_logs
-from .segments import select_segments
+from .segments import select_segments, windows
 from quadsym.common.files import staging_directory
 from quadsym.common.progress import status
 
@@ -23,6 +26,8 @@ __all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs
 
 #: The axes that can be identified.
 AXES = ("roll", "pitch")
+#: Fit (%) below which the result carries a warning.
+LOW_FIT_PERCENT = 50.0
 _UNITS = {"wn": "rad/s", "zeta": "", "tau_s": "s", "delay_s": "s", "gain": "rad/rad"}
 
 
@@ -41,8 +46,8 @@ class IdentificationResult:
     axes : dict
         ``{axis: AxisFit}`` per identified axis.
     details : dict
-        ``{axis: {"segments": [...], "warnings": [...], "samples": int}}`` and the
-        ``"excluded"`` stretches; see :meth:`to_json`.
+        ``{axis: {"segments": [...], "windows": [...], "interval": {...}, "disagreement": {...},
+        "warnings": [...], "samples": int}}`` and the ``"excluded"`` stretches; see :meth:`to_json`.
     """
 
     model: str
@@ -58,9 +63,16 @@ class IdentificationResult:
         -------
         dict
             ``{"model", "source", "dt_s", "axes": {axis: {parameters..., "fit_percent",
-            "window_s", "samples", "std", "segments", "warnings"}}, "excluded"}``; times in s on
-            the log clock, angles in rad. ``window_s`` spans the first to the last segment used;
-            with several logs (several clocks) ``segments`` gives each window with its source.
+            "window_s", "samples", "std", "estimate", "interval", "windows", "disagreement",
+            "disagree", "segments", "warnings"}}, "excluded"}``; times in s on the log clock,
+            angles in rad. The parameters (also under ``estimate``) and ``std`` are the fit over
+            all segments; ``interval`` is ``{name: [lo, hi]}`` over the windows; ``windows`` lists
+            each window's ``window_s``, ``samples``, ``fit_percent``, ``params`` and ``std``;
+            ``disagreement`` is, per parameter, the largest distance of two windows without shared
+            data in their combined standard errors, and ``disagree`` the parameters where it
+            exceeds :data:`~quadsym.identify.interval.DISAGREE_SIGMA`. ``window_s`` spans the
+            first to the last segment used; with several logs (several clocks) ``segments`` gives
+            each segment with its source.
         """
         axes = {}
         for axis, fitted in self.axes.items():
@@ -70,6 +82,11 @@ class IdentificationResult:
                           "fit_percent": round(float(fitted.fit_percent), 2),
                           "window_s": [windows[0][0], windows[-1][1]], "samples": info["samples"],
                           "std": {k: _round(v) for k, v in fitted.std.items()},
+                          "estimate": {k: _round(v) for k, v in fitted.params.items()},
+                          "interval": {k: list(_interval(fitted.params[k], *v)) for k, v in info["interval"].items()},
+                          "windows": info["windows"],
+                          "disagreement": {k: _round(v) for k, v in info["disagreement"].items()},
+                          "disagree": [k for k, v in info["disagreement"].items() if v > DISAGREE_SIGMA],
                           "segments": info["segments"], "warnings": list(info["warnings"])}
         return {"model": self.model, "source": list(self.source), "dt_s": _round(self.dt), "axes": axes,
                 "excluded": self.details.get("excluded", [])}
@@ -77,6 +94,12 @@ class IdentificationResult:
 
 def _round(value):
     return float(f"{value:.6g}")
+
+
+def _interval(value, lo, hi):
+    """``(lo, hi)`` rounded as the values are written, still holding the rounded value."""
+    v = _round(value)
+    return min(_round(lo), v), max(_round(hi), v)
 
 
 def _parse_axes(axes):
@@ -89,7 +112,7 @@ def _parse_axes(axes):
 
 
 def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_thrust=0.1, max_angle=1.0,
-             min_excitation=0.02):
+             min_excitation=0.02, window_s=30.0, overlap=0.5):
     """Identify the closed-loop attitude response setpoint -> angle from flight logs.
 
     Parameters
@@ -109,12 +132,18 @@ def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_
         Largest angle (rad) of a used instant; beyond is a flip.
     min_excitation : float
         Smallest setpoint standard deviation (rad) of a segment used for an axis; when no
-        segment reaches it, all are used and the result carries a warning.
+        segment reaches it, all are used and the result carries a warning. A window below it
+        is not fitted for the interval.
+    window_s : float
+        Length (s) of the windows fitted for the interval; a segment shorter than 1.5 windows
+        is fitted as one window.
+    overlap : float
+        Share of a window the next one repeats (0 <= overlap < 1).
 
     Returns
     -------
     IdentificationResult
-        Parameters, standard errors, fit, windows and warnings per axis.
+        Parameters, standard errors, fit, interval, windows and warnings per axis.
 
     Raises
     ------
@@ -125,6 +154,10 @@ def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_
     axes = _parse_axes(axes)
     if model not in MODELS:
         raise IdentificationError(f"model must be one of {sorted(MODELS)}, got {model!r}")
+    if not (isinstance(window_s, (int, float)) and np.isfinite(window_s) and window_s >= 1.0):
+        raise IdentificationError(f"window (--window) must be a length in s of at least 1, got {window_s!r}")
+    if not (isinstance(overlap, (int, float)) and 0 <= overlap < 1):
+        raise IdentificationError(f"overlap must be in [0, 1), got {overlap!r}")
     logs = read_logs(paths)
     selections = []
     for log in logs:
@@ -136,14 +169,17 @@ def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_
     segments = [s for sel in selections for s in sel.segments]
     excluded = [{"source": log.source, **e} for log, sel in zip(logs, selections) for e in sel.excluded]
     if not segments:
-        raise IdentificationError(f"paths: no flight segment found (armed, thrust above {idle_thrust}, angles within "
-                                  f"{max_angle} rad, no dropout, at least 3 s); left out: {excluded[:4]}")
+        left = "; ".join(f"{e['reason']} {e['window_s'][0]:.1f}..{e['window_s'][1]:.1f} s" for e in excluded[:4])
+        raise IdentificationError(f"paths: no flight segment found in {', '.join(log.source for log in logs)} (a "
+                                  f"segment is armed, thrust above {idle_thrust}, angles within {max_angle} rad, no "
+                                  f"dropout, at least 3 s); left out: {left or 'nothing'}")
     result = IdentificationResult(model, [str(p) for p in paths], dt)
     result.details["excluded"] = excluded
     for axis in axes:
         spread = [float(np.std(s.setpoints[axis])) for s in segments]
         used = [s for s, sd in zip(segments, spread) if sd >= min_excitation]
         warnings = [w for sel in selections for w in sel.warnings]
+        excited = bool(used)
         if not used:
             used = segments
             warnings.append(f"{axis} not excited: setpoint std {max(spread):.4g} rad below {min_excitation} rad in "
@@ -153,16 +189,55 @@ def identify(paths, axes=("roll", "pitch"), model="second-order", dt=None, idle_
         warnings += [f"{name} ended on its search bound {BOUNDS[name]}" + (
             ": the response is first-order like, try model first-order" if name == "zeta" else "")
             for name in fitted.at_bounds]
+        if fitted.fit_percent < LOW_FIT_PERCENT:
+            warnings.append(f"{axis}: fit {fitted.fit_percent:.1f} % is low (below {LOW_FIT_PERCENT} %): the model "
+                            "explains little of the response; fly with more attitude excitation")
+        fits, spans, rows = _window_fits(used, axis, dt, model, min_excitation if excited else None, fitted,
+                                         (window_s, overlap))
+        interval = hull(fitted.params, fitted.std, fits, BOUNDS, dt)
+        apart = disagreement(fits, spans, dt)
+        far = [k for k, v in apart.items() if v > DISAGREE_SIGMA]
+        if far:
+            spread = {k: [p[k] for p, s, b in fits if informs(k, p, s, b, dt)] for k in far}
+            warnings.append(f"{axis}: windows disagree beyond their standard errors on " + ", ".join(
+                f"{k} ({min(spread[k]):.4g} .. {max(spread[k]):.4g}, {apart[k]:.1f} sigma apart)" for k in far) +
+                f" over {len(fits)} windows: the vehicle changes within the log (or the model misses something); "
+                "the interval spans the windows, the estimate alone does not describe it")
         result.axes[axis] = fitted
         result.details[axis] = {
+            "interval": interval, "disagreement": apart, "windows": rows,
             "samples": int(sum(s.t.size for s in used)), "warnings": warnings, "used": used,
             "segments": [{"source": s.source, "window_s": [round(w, 4) for w in s.window], "samples": int(s.t.size),
                           "fit_percent": round(float(f), 2)} for s, f in zip(used, fitted.segment_fits)]}
     return result
 
 
+def _window_fits(segments, axis, dt, model, min_excitation, pooled, window):
+    """Fit each window of each segment: ``[(params, std)], [(source, t0, t1)], [JSON rows]``.
+
+    A window whose setpoint varies less than ``min_excitation`` (None: no floor) is left out;
+    when every window is, each segment is one window.
+    """
+    chosen = [(s, i0, i1) for s in segments for i0, i1 in windows(s, *window)
+              if min_excitation is None or float(np.std(s.setpoints[axis][i0:i1])) >= min_excitation]
+    chosen = chosen or [(s, 0, s.t.size) for s in segments]
+    if len(chosen) == 1 and chosen[0][1:] == (0, chosen[0][0].t.size) and len(segments) == 1:
+        found = [pooled]  # one window that is the whole data: the pooled fit itself
+    else:
+        status(f"fitting {axis} on {len(chosen)} windows for its interval")
+        found = [fit_axis([(s.setpoints[axis][i0:i1], s.angles[axis][i0:i1])], dt, model) for s, i0, i1 in chosen]
+    fits = [(f.params, f.std, f.at_bounds) for f in found]
+    spans = [(s.source, float(s.t[i0]), float(s.t[i1 - 1])) for s, i0, i1 in chosen]
+    rows = [{"source": src, "window_s": [round(t0, 4), round(t1, 4)], "samples": int(i1 - i0),
+             "fit_percent": round(float(f.fit_percent), 2), "params": {k: _round(v) for k, v in f.params.items()},
+             "std": {k: _round(v) for k, v in f.std.items()},
+             "informs": [k for k in f.params if informs(k, f.params, f.std, f.at_bounds, dt)]}
+            for (src, t0, t1), (_, i0, i1), f in zip(spans, chosen, found)]
+    return fits, spans, rows
+
+
 def summary(result):
-    """A few lines for a terminal: per axis the parameters, the fit and the data used.
+    """A few lines for a terminal: per axis the parameters with their interval, the fit and the data used.
 
     Parameters
     ----------
@@ -176,9 +251,11 @@ def summary(result):
     """
     lines = []
     for axis, info in result.to_json()["axes"].items():
-        values = ", ".join(f"{k} {info[k]:.4g}" + (f" {_UNITS[k]}" if _UNITS[k] else "") for k in MODELS[result.model])
+        values = ", ".join(f"{k} {info[k]:.4g} [{info['interval'][k][0]:.4g}, {info['interval'][k][1]:.4g}]" +
+                           (f" {_UNITS[k]}" if _UNITS[k] else "") for k in MODELS[result.model])
         lines.append(f"{axis}: {values}; fit {info['fit_percent']:.1f} % over {info['samples']} samples "
-                     f"({len(info['segments'])} segments, {info['window_s'][0]:.1f}..{info['window_s'][1]:.1f} s)")
+                     f"({len(info['segments'])} segments, {info['window_s'][0]:.1f}..{info['window_s'][1]:.1f} s; "
+                     f"interval over {len(info['windows'])} windows)")
         lines += [f"  warning: {w}" for w in info["warnings"]]
     return "\n".join(lines)
 
@@ -190,6 +267,7 @@ def _toml(result, vehicle="ardrone2"):
              "# PX4 frames (NED world, FRD body); in a z-up FLU frame pitch changes sign, the parameters do not",
              "# A whole design file: `quadsym verify --design identified.toml` certifies the outer law on this",
              "# inner loop; `--outer-from-inner` takes the identified wn, zeta as the outer design (the paper's way).",
+             "# [inner.<axis>.interval]: what the log pins down, the hull of the fits on its windows (identify.json).",
              'name = "identified"',
              f'preset = "{vehicle}"  # the vehicle (mass, inertia, rotors) and outer design: replace with yours,',
              "                      # or give a [vehicle] and a [design] table (see examples/)",
@@ -197,6 +275,10 @@ def _toml(result, vehicle="ardrone2"):
     for axis, fitted in result.axes.items():
         lines += ["", f"[inner.{axis}]"]
         lines += [f"{k} = {_round(v)!r}" + (f"  # {_UNITS[k]}" if _UNITS[k] else "") for k, v in fitted.params.items()]
+        windows_used = len(result.details[axis]["windows"])
+        lines += ["", f"[inner.{axis}.interval]  # hull of {windows_used} window fits widened by their standard errors"]
+        lines += [f"{k} = [{lo!r}, {hi!r}]" for k, (lo, hi) in
+                  ((k, _interval(fitted.params[k], *v)) for k, v in result.details[axis]["interval"].items())]
     return "\n".join(lines) + "\n"
 
 
@@ -244,15 +326,24 @@ def _report(result, data):
              "| axis | " + " | ".join(MODELS[result.model]) + " | fit % | samples |",
              "|---" * (len(MODELS[result.model]) + 3) + "|"]
     for axis, info in data["axes"].items():
-        cells = [f"{info[k]:.4g} ± {info['std'][k]:.2g}" for k in MODELS[result.model]]
+        cells = [f"{info[k]:.4g} ± {info['std'][k]:.2g} [{info['interval'][k][0]:.4g}, {info['interval'][k][1]:.4g}]"
+                 for k in MODELS[result.model]]
         lines.append(f"| {axis} | " + " | ".join(cells) + f" | {info['fit_percent']:.1f} | {info['samples']} |")
     lines += ["", "Units: wn rad/s, tau_s and delay_s s, gain rad/rad. The ± are standard errors from the "
-              "Jacobian; the residuals are correlated in time, so they are optimistic.", "",
+              "Jacobian of the fit over all segments; the residuals are correlated in time, so they are optimistic. "
+              "The [lo, hi] are the interval: the hull of the fits on each window, each widened by its standard "
+              "error (what `[inner.<axis>.interval]` of identified.toml carries).", "",
               "Fit % is the NRMSE fit of MATLAB's `compare`: 100 (1 - ||y - yhat|| / ||y - mean(y)||).", ""]
     for axis, info in data["axes"].items():
         lines.append(f"## {axis}\n\n![fit](fit_{axis}.png)\n")
         lines += [f"- {s['source']}: {s['window_s'][0]:.2f} .. {s['window_s'][1]:.2f} s, {s['samples']} samples, "
                   f"fit {s['fit_percent']:.1f} %" for s in info["segments"]]
+        names = MODELS[result.model]
+        lines += ["", "| window (s) | " + " | ".join(names) + " | fit % |", "|---" * (len(names) + 2) + "|"]
+        lines += [f"| {w['window_s'][0]:.1f} .. {w['window_s'][1]:.1f} | " +
+                  " | ".join(f"{w['params'][k]:.4g} ± {w['std'][k]:.2g}" for k in names) + f" | {w['fit_percent']:.1f} |"
+                  for w in info["windows"]]
+        lines.append("")
         lines += [f"- **warning**: {w}" for w in info["warnings"]] + [""]
     lines += ["## Left out", ""] + [f"- {e['reason']}: {e['window_s'][0]:.2f} .. {e['window_s'][1]:.2f} s "
                                     f"({e['source']})" for e in data["excluded"]]

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import IdentificationError
 
-__all__ = ["MAX_BACK_SHARE", "MAX_GRID", "Segment", "Selection", "select_segments"]
+__all__ = ["MAX_BACK_SHARE", "MAX_GRID", "Segment", "Selection", "select_segments", "windows"]
 
 
 @dataclass
@@ -257,3 +257,35 @@ def _select(selection, log, axes, t, idx, sp_idx, arm_idx, idle_thrust, max_angl
         if (k - i - 1) * dt >= min_duration_s:
             selection.segments.append(Segment(log.source, t[i:k], {a: s[i:k] for a, s in setpoints.items()},
                                               {a: y[i:k] for a, y in angles.items()}))
+
+
+def windows(segment, length_s=30.0, overlap=0.5):
+    """Index ranges of the windows of a segment: fixed length, overlapping, the last one ending at its end.
+
+    Parameters
+    ----------
+    segment : Segment
+        The segment.
+    length_s : float
+        Window length (s); a segment shorter than 1.5 windows is one window.
+    overlap : float
+        Share of a window (0 <= overlap < 1) that the next one repeats.
+
+    Returns
+    -------
+    list of tuple
+        ``(i0, i1)`` slices of the segment's grid, in time order.
+    """
+    if not length_s > 0 or not 0 <= overlap < 1:
+        raise IdentificationError(f"window must be a positive length in s with an overlap in [0, 1), got "
+                                  f"{length_s!r}, {overlap!r}")
+    n_all = segment.t.size
+    dt = float(segment.t[1] - segment.t[0]) if n_all > 1 else 1.0
+    n = max(int(round(length_s / dt)), 2)
+    if n_all < 1.5 * n:
+        return [(0, n_all)]
+    step = max(int(round(n * (1 - overlap))), 1)
+    starts = list(range(0, n_all - n + 1, step))
+    if starts[-1] + n < n_all:
+        starts.append(n_all - n)
+    return [(i, i + n) for i in starts]

@@ -15,7 +15,7 @@ import numpy as np
 
 from .logs import FlightLog
 
-__all__ = ["synthetic_flight", "write_plain_csv", "write_ulog2csv", "write_ulog", "quaternion_from_euler"]
+__all__ = ["synthetic_flight", "join_flights", "write_plain_csv", "write_ulog2csv", "write_ulog", "quaternion_from_euler"]
 
 _YAW = 0.7  # rad, a constant heading (so the Euler extraction sees a non-trivial quaternion)
 
@@ -128,6 +128,38 @@ def synthetic_flight(truth, model="second-order", excitation=None, flight_s=60.0
     log = FlightLog("synthetic", t_att, angles, t_sp, setpoints, thrust, t_arm, armed)
     flip = None if flip_at_s is None else [take_off + flip_at_s, take_off + flip_at_s + 0.6]
     return log, {"ground_s": [[1.0, take_off], [landing, t_end]], "flip_s": flip, "flight_s": [take_off, landing]}
+
+
+def join_flights(logs, pause_s=1.0):
+    """One log of several flights flown one after the other (a vehicle that changes between them).
+
+    Parameters
+    ----------
+    logs : sequence of FlightLog
+        Logs as :func:`synthetic_flight` gives them (each with its armed state and thrust).
+    pause_s : float
+        Time (s) between the end of one log and the start of the next.
+
+    Returns
+    -------
+    log : FlightLog
+        The flights on one clock, each shifted to start ``pause_s`` after the previous one ends.
+    offsets : list of float
+        The shift (s) of each flight's times.
+    """
+    offsets, shift = [], 0.0
+    for log in logs:
+        offsets.append(shift)
+        shift += float(max(log.t_att[-1], log.t_sp[-1], log.t_armed[-1])) - 1.0 + pause_s
+
+    def cat(get, shifted=False):
+        return np.concatenate([get(log) + (o if shifted else 0.0) for log, o in zip(logs, offsets)])
+
+    axes = list(logs[0].angles)
+    joined = FlightLog("synthetic", cat(lambda g: g.t_att, True), {a: cat(lambda g: g.angles[a]) for a in axes},
+                       cat(lambda g: g.t_sp, True), {a: cat(lambda g: g.setpoints[a]) for a in axes},
+                       cat(lambda g: g.thrust_sp), cat(lambda g: g.t_armed, True), cat(lambda g: g.armed))
+    return joined, offsets
 
 
 def quaternion_from_euler(roll, pitch, yaw):
