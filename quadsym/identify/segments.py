@@ -94,10 +94,11 @@ MAX_GRID = 2_000_000
 MAX_BACK_SHARE = 0.01
 
 
-def _epochs(t, record, source):
+def _epochs(t, record, source, strict=True):
     """Index arrays of the stretches of a record whose time increases, split where it jumps back.
 
-    A repeated timestamp is dropped (the first sample kept). Non-finite timestamps, and more
+    A repeated timestamp is dropped (the first sample kept). Non-finite timestamps, and (when
+    ``strict``: the attitude and setpoint records, not the few samples of the armed state) more
     jumps back than :data:`MAX_BACK_SHARE` of the steps, are refused.
     """
     t = np.asarray(t, dtype=float)
@@ -107,7 +108,7 @@ def _epochs(t, record, source):
                                   f"{bad[0]} ({bad.size} such)")
     steps = np.diff(t)
     back = np.flatnonzero(steps < 0)
-    if back.size > MAX_BACK_SHARE * max(steps.size, 1):
+    if strict and back.size > MAX_BACK_SHARE * max(steps.size, 1):
         raise IdentificationError(f"{source}: {record} timestamps must increase; {back.size} of {steps.size} "
                                   "steps go back (reversed or shuffled time)")
     keep = np.concatenate(([True], steps != 0))
@@ -183,7 +184,7 @@ def select_segments(log, dt=None, idle_thrust=0.1, max_angle=1.0, pad_s=0.5, min
     sp_epochs = _epochs(t_sp, "setpoint", log.source)
     has_armed = log.armed is not None and len(log.armed)
     t_arm = np.asarray(log.t_armed, dtype=float) if has_armed else None
-    arm_epochs = _epochs(t_arm, "armed-state", log.source) if has_armed else []
+    arm_epochs = _epochs(t_arm, "armed-state", log.source, strict=False) if has_armed else []
     if dt is None:
         steps = np.concatenate([np.diff(t_att[e]) for e in att_epochs])
         dt = float(np.median(steps)) if steps.size else 0.0
