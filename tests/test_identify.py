@@ -353,7 +353,7 @@ REAL_FIT = {"aquaquad-2016-09-17": {"roll": 90, "pitch": 85}, "s250-2016-12-13":
 def test_real_flight_is_fitted(flightlogs, name):
     if not (flightlogs / name).is_dir():
         pytest.skip(f"{name} not in {flightlogs}")
-    result = identify([flightlogs / name]).to_json()
+    result = identify([flightlogs / name], window_s=1000.0).to_json()  # one window a segment: the fit, not the interval
     for axis, level in REAL_FIT[name].items():
         found = result["axes"][axis]
         assert found["fit_percent"] > level, (axis, found)
@@ -365,7 +365,7 @@ def test_real_flips_are_excluded(flightlogs):
     folder = flightlogs / "aquaquad-2016-09-17"
     if not folder.is_dir():
         pytest.skip(f"aquaquad-2016-09-17 not in {flightlogs}")
-    result = identify([folder], axes="roll", model="first-order").to_json()
+    result = identify([folder], axes="roll", model="first-order", window_s=1000.0).to_json()
     flips = [e["window_s"] for e in result["excluded"] if e["reason"] == "flip"]
     assert len(flips) == 2  # the two flips, roll through +-pi
     for t0, t1 in (s["window_s"] for s in result["axes"]["roll"]["segments"]):

@@ -87,6 +87,23 @@ def test_a_stray_timestamp_splits_the_segment_within_bounded_memory(rows, tmp_pa
     assert all(not (w[0] < middle < w[1]) for w in (s["window_s"] for s in found["segments"]))
 
 
+def test_a_stray_setpoint_timestamp_loses_no_flight(tmp_path):
+    log, _ = synthetic.synthetic_flight(SECOND, seed=1)
+    clean = synthetic.write_ulog2csv(log, (tmp_path / "clean").mkdir() or tmp_path / "clean", prefix="a")
+    stray = tmp_path / "stray"
+    stray.mkdir()
+    for path in clean:
+        lines = path.read_text().splitlines()
+        if path.name.endswith("vehicle_attitude_setpoint_0.csv"):
+            fields = lines[len(lines) // 2].split(",")
+            lines[len(lines) // 2] = ",".join(["100000000000000"] + fields[1:])  # t = 1e8 s in us
+        _write(stray / path.name, lines)
+    before = identify([tmp_path / "clean"], axes="roll", window_s=1000.0).to_json()["axes"]["roll"]
+    after = identify([stray], axes="roll", window_s=1000.0).to_json()["axes"]["roll"]
+    assert after["samples"] >= before["samples"] - 5  # both sides of the stray setpoint are flown
+    assert after["wn"] == pytest.approx(SECOND["roll"]["wn"], rel=0.03)
+
+
 @pytest.mark.parametrize("value", ["inf", "-inf", "nan"])
 def test_a_non_finite_timestamp_is_exit_2_one_line(rows, tmp_path, capsys, value):
     from quadsym.cli.main import main

@@ -1,11 +1,12 @@
 """System identification of the closed-loop attitude response from flight logs.
 
 The room holds the readers of PX4 flight logs (:mod:`.logs`: ULog files, the CSVs of pyulog's
-``ulog2csv``, plain CSVs), the selection of flight segments and their resampling onto one
-uniform grid (:mod:`.segments`), the least-squares fit of a low-order model with dead time from
-the attitude setpoint to the attitude angle (:mod:`.fit`), synthetic logs from known models for
-the tests (:mod:`.synthetic`), and the core of the ``quadsym identify`` command
-(:mod:`.command`). Importing the room is cheap: SciPy, Matplotlib and pyulog are imported by the
+``ulog2csv``, plain CSVs; regular files within size caps), the selection of flight segments
+on checked time and their resampling onto uniform grids (:mod:`.segments`), the least-squares
+fit of a low-order model with dead time from the attitude setpoint to the attitude angle
+(:mod:`.fit`), the interval of the parameters over windows of the flight (:mod:`.interval`),
+synthetic logs from known models for the tests (:mod:`.synthetic`), and the core of the
+``quadsym identify`` command (:mod:`.command`). Importing the room is cheap: SciPy, Matplotlib and pyulog are imported by the
 functions that need them.
 
 May import ``quadsym.common`` … ``quadsym.missions`` (it needs only ``quadsym.common``); the

@@ -126,6 +126,28 @@ def _best(epochs, t, t0, t1):
     return epochs[int(np.argmax(counts))] if counts and max(counts) > 0 else None
 
 
+def _covering(epochs, t, t0, t1):
+    """Indices, in time order, of the samples of a record that cover ``[t0, t1]`` (one before ``t0`` kept
+    for the hold): from each epoch the part inside, the largest first, leaving out a part that overlaps
+    one taken in time (after a jump back the same times come twice: one of them is used). A stray
+    timestamp far away is in no part; the samples on both sides of it are. None when no sample is inside."""
+    parts = []
+    for e in epochs:
+        a = max(int(np.searchsorted(t[e], t0)) - 1, 0)
+        b = int(np.searchsorted(t[e], t1, side="right"))
+        if b > a and t[e[a]] <= t1:
+            parts.append(e[a:b])
+    taken = []
+    for part in sorted(parts, key=len, reverse=True):
+        lo, hi = t[part[0]], t[part[-1]]
+        if all(hi < t[q[0]] or lo > t[q[-1]] for q in taken):
+            taken.append(part)
+    if not taken:
+        return None
+    idx = np.concatenate(taken)
+    return idx[np.argsort(t[idx], kind="stable")]
+
+
 def _held(epochs, t, t0, t1):
     """The epoch of a sparsely logged state (armed) over ``[t0, t1]``: the one with most samples
     inside, else the latest one started before ``t0`` (its last value holds); None if none."""
@@ -197,7 +219,7 @@ def select_segments(log, dt=None, idle_thrust=0.1, max_angle=1.0, pad_s=0.5, min
         if k + 1 < len(stretches):
             t_next = float(t_att[stretches[k + 1][0][0]])
             selection.excluded.append({"reason": ended, "window_s": [float(t_att[idx[-1]]), t_next]})
-        sp_idx = _best(sp_epochs, t_sp, t_att[idx[0]], t_att[idx[-1]]) if idx.size > 1 else None
+        sp_idx = _covering(sp_epochs, t_sp, t_att[idx[0]], t_att[idx[-1]]) if idx.size > 1 else None
         if sp_idx is None:
             continue
         ta, ts = t_att[idx], t_sp[sp_idx]
