@@ -132,7 +132,6 @@ def disagreement(windows, spans, dt):
                     continue
                 scale = float(np.hypot(uncertainty(name, p_i[name], s_i[name], dt),
                                        uncertainty(name, p_j[name], s_j[name], dt)))
-                gap = abs(p_i[name] - p_j[name])
-                ratio = gap / scale if scale > 0 else (np.inf if gap > 0 else 0.0)
-                out[name] = max(out[name], float(ratio))
+                if scale > 0:  # always, with the resolution floor; kept finite for the JSON
+                    out[name] = max(out[name], abs(p_i[name] - p_j[name]) / scale)
     return out
