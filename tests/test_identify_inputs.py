@@ -195,3 +195,18 @@ def test_a_long_data_line_is_refused(rows, tmp_path):
     lines[50] = lines[50] + ",0" * MAX_LINE_BYTES
     with pytest.raises(IdentificationError, match="KiB"):
         identify(_write(tmp_path / "long.csv", lines))
+
+
+def test_a_log_path_with_a_newline_is_data_in_the_written_files(rows, tmp_path):
+    import tomllib
+
+    from quadsym.identify.command import write_outputs
+
+    folder = tmp_path / 'x\n[inner.evil]\nwn = 1\n# `'
+    folder.mkdir()
+    path = _write(folder / "plain.csv", rows)
+    out = write_outputs(identify([path], axes="roll,pitch"), tmp_path / "out")
+    design = tomllib.loads((out / "identified.toml").read_text())
+    assert set(design["inner"]) == {"model", "roll", "pitch"}
+    report = (out / "report.md").read_text()
+    assert "\n[inner.evil]" not in report and not any(line.startswith("wn = 1") for line in report.splitlines())

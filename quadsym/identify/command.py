@@ -263,7 +263,8 @@ def summary(result):
 def _toml(result, vehicle="ardrone2"):
     fits = ", ".join(f"{a} {f.fit_percent:.1f} %" for a, f in result.axes.items())
     lines = ["# Closed-loop attitude response (setpoint -> angle) identified by quadsym identify",
-             f"# source: {', '.join(result.source)}", f"# fit (NRMSE, as MATLAB compare): {fits}",
+             f"# source: {', '.join(json.dumps(s) for s in result.source)}",  # quoted: a path is data
+             f"# fit (NRMSE, as MATLAB compare): {fits}",
              "# PX4 frames (NED world, FRD body); in a z-up FLU frame pitch changes sign, the parameters do not",
              "# A whole design file: `quadsym verify --design identified.toml` certifies the outer law on this",
              "# inner loop; `--outer-from-inner` takes the identified wn, zeta as the outer design (the paper's way).",
@@ -319,9 +320,14 @@ def _bode_figure(result, path):
     fig.savefig(path, dpi=110)
 
 
+def _md(text):
+    """A file name inside Markdown code: one line, no backtick to close the code span."""
+    return " ".join(str(text).split()).replace("`", "'")
+
+
 def _report(result, data):
     lines = ["# Identified closed-loop attitude response", "",
-             f"Model: `{result.model}`; source: {', '.join(f'`{s}`' for s in result.source)}; "
+             f"Model: `{result.model}`; source: {', '.join(f'`{_md(s)}`' for s in result.source)}; "
              f"grid step {result.dt * 1e3:.3f} ms.", "",
              "| axis | " + " | ".join(MODELS[result.model]) + " | fit % | samples |",
              "|---" * (len(MODELS[result.model]) + 3) + "|"]
@@ -336,7 +342,7 @@ def _report(result, data):
               "Fit % is the NRMSE fit of MATLAB's `compare`: 100 (1 - ||y - yhat|| / ||y - mean(y)||).", ""]
     for axis, info in data["axes"].items():
         lines.append(f"## {axis}\n\n![fit](fit_{axis}.png)\n")
-        lines += [f"- {s['source']}: {s['window_s'][0]:.2f} .. {s['window_s'][1]:.2f} s, {s['samples']} samples, "
+        lines += [f"- `{_md(s['source'])}`: {s['window_s'][0]:.2f} .. {s['window_s'][1]:.2f} s, {s['samples']} samples, "
                   f"fit {s['fit_percent']:.1f} %" for s in info["segments"]]
         names = MODELS[result.model]
         lines += ["", "| window (s) | " + " | ".join(names) + " | fit % |", "|---" * (len(names) + 2) + "|"]
@@ -346,7 +352,7 @@ def _report(result, data):
         lines.append("")
         lines += [f"- **warning**: {w}" for w in info["warnings"]] + [""]
     lines += ["## Left out", ""] + [f"- {e['reason']}: {e['window_s'][0]:.2f} .. {e['window_s'][1]:.2f} s "
-                                    f"({e['source']})" for e in data["excluded"]]
+                                    f"(`{_md(e['source'])}`)" for e in data["excluded"]]
     lines += ["", "## Bode", "", "![bode](bode.png)", ""]
     return "\n".join(lines)
 
