@@ -319,3 +319,56 @@ def test_half_period_hold_is_close_to_the_exact_sampled_loop(rate, builtin):
     assert exact.gain_margin_db == pytest.approx(approx.gain_margin_db, abs=0.2)
     assert exact.crossover_rad_s == pytest.approx(approx.crossover_rad_s, rel=0.01)
     assert exact.delay_margin_s == pytest.approx(approx.delay_margin_s, rel=0.02)
+
+
+# --- issue 20: an unstable loop has no margins ------------------------------------------------------------------
+
+def _closed_loop_rhp(design, axis, order=PADE_ORDER):
+    """Right-half-plane roots of den_L + num_L (1 + L = 0), L = g (D s^2 + P s + I)/s x G(s)/s^2 x Pade,
+    assembled here with numpy from the gains and the channel's coefficients (not through LoopTransfer)."""
+    g = design_gains(design).axes[axis]
+    channel = design.inner.channel(axis)
+    num, den = channel.lag_coefficients
+    pade_num, pade_den = ct.pade(channel.delay, order) if channel.delay > 0 else ([1.0], [1.0])
+    num_l = np.polymul(np.polymul([G * g.d, G * g.p, G * g.i], num), pade_num)
+    den_l = np.polymul(np.polymul([1.0, 0.0, 0.0, 0.0], den), pade_den)
+    roots = np.roots(np.polyadd(den_l, num_l))
+    return int(np.count_nonzero(roots.real > 0))
+
+
+@pytest.mark.parametrize("wn, delay", [(6.0, 0.0), (1.26, 0.4), (1.26, 0.25), (0.6, 0.0)])
+def test_an_unstable_loop_has_no_margin_and_the_certificate_says_so(wn, delay):
+    design = DESIGN.with_inner(_second_order(wn=25.0, zeta=0.7, delay=delay, lag=0.072)).with_overrides(
+        wn=wn, zeta=0.6)
+    rhp = _closed_loop_rhp(design, "x")
+    margins = loop_transfer(design, "x").margins()
+    assert margins.unstable_poles == rhp
+    row = margins.to_dict()
+    if rhp:
+        assert not margins.stable and row["reason"] == f"unstable ({rhp} right-half-plane pole{'s' * (rhp > 1)})"
+        for key in ("gain_margin_db", "gain_reduction_margin_db", "phase_margin_deg", "delay_margin_s"):
+            assert row[key] is None, key
+        assert "no gain, phase or delay margin" in margins.describe() and "dB" not in margins.describe()
+    else:
+        assert margins.stable and row["reason"] is None and row["phase_margin_deg"] > 0
+    # the unstable cases are unstable indeed: the wn 6 loop through a 0.072 s lag, the 0.4 s delay (PM -10 deg)
+    assert (rhp > 0) == (wn == 6.0 or delay == 0.4)
+
+
+def test_the_certificate_prints_no_margin_for_an_unstable_loop(tmp_path):
+    from quadsym.verify.certificate import _markdown, certify
+
+    design = DESIGN.with_inner(_second_order(wn=25.0, zeta=0.7, lag=0.072)).with_overrides(wn=6.0, zeta=0.6)
+    assert _closed_loop_rhp(design, "x") > 0
+    cert = certify(design, fly=False)
+    data = json.loads(json.dumps(cert.to_dict()))
+    for axis in ("x", "y"):
+        a = data["margins"]["axes"][axis]
+        assert a["stable"] is False and a["reason"].startswith("unstable (")
+        assert a["gain_margin_db"] is None and a["phase_margin_deg"] is None and a["delay_margin_s"] is None
+    hold = next(c for c in data["claims"] if "zero-order hold" in c["name"])
+    assert hold["passed"] is False and hold["value"] is None
+    text = _markdown(cert)
+    row = next(line for line in text.splitlines() if line.startswith("| x |"))
+    assert "none" in row and "unstable" in row
+    assert row.count("none") == 4  # gain, gain reduction, phase and delay margin: none printed as a number

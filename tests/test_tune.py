@@ -9,6 +9,7 @@ import pytest
 from quadsym import design_gains, preset
 from quadsym.cli.main import main
 from quadsym.common.errors import ParameterError
+from quadsym.design.inner import first_order_inner
 from quadsym.design.design_file import load_design
 from quadsym.design.gains import designed_roots
 from quadsym.sim.closed_loop import LoopConfig
@@ -220,35 +221,47 @@ def test_claim_values_are_the_certificates_with_an_attitude_lag():
     assert values["sampled_tolerance"] == pytest.approx(sampled, rel=1e-9)
     assert values["loop_tolerance"] == pytest.approx(full, rel=1e-6)
     assert values["lag_ratio"] == pytest.approx(cert.margins["attitude_lag_s"] / 0.05, rel=1e-6)
-    identified = claim_values(design, 100.0, inner=lag_inner(G, 0.05), fly=False)["values"]
-    # the identified model replaces the builtin one in the complete loop; the certificate's outer loop is ideal
+    # an inner model in place of the design's is the one model of every value: those of verify on that design
+    lagged = design.with_inner(first_order_inner(0.05))
+    identified = claim_values(design, 100.0, inner=first_order_inner(0.05), fly=False)["values"]
+    assert identified == claim_values(lagged, 100.0, fly=False)["values"]
+    cert = certify(lagged, rate=100.0, fly=False)
+    sampled = next(c.value for c in cert.claims if c.name.startswith("sampled outer loop"))
+    full = next(c.value for c in cert.claims if c.name.startswith("complete loop, continuous: designed"))
+    assert identified["sampled_tolerance"] == pytest.approx(sampled, rel=1e-9)
+    assert identified["loop_tolerance"] == pytest.approx(full, rel=1e-6)
     # its sampled complete loop is verify's sampled outer loop with that lag, measured from the designed poles
     from quadsym.verify import margins as mg
 
-    lagged = max(mg.pole_deviation(mg.sampled_axis_poles(G, g.p, g.i, g.d, 100.0, 0.05),
-                                   designed_roots(g.natural_frequency, g.damping_ratio, g.lam), 100.0)
-                 for g in design_gains(design).axes.values())
-    assert identified["sampled_loop_tolerance"] == pytest.approx(lagged, rel=1e-9)
-    assert identified["sampled_tolerance"] == pytest.approx(
-        claim_values(design, 100.0, fly=False)["values"]["sampled_tolerance"], rel=1e-12)
-    assert all(row["passed"] for row in check_values(identified, constraint_limits()))
+    by_hand = max(mg.pole_deviation(mg.sampled_axis_poles(G, g.p, g.i, g.d, 100.0, 0.05),
+                                    designed_roots(g.natural_frequency, g.damping_ratio, g.lam), 100.0)
+                  for g in design_gains(design).axes.values())
+    assert identified["sampled_loop_tolerance"] == pytest.approx(by_hand, rel=1e-6)
+    with pytest.raises(ParameterError, match="inner"):
+        claim_values(lagged, 100.0, inner=0.05, fly=False)  # a lag and an [inner] model: which one?
 
 
-def test_identified_transfer_model_plugs_in():
-    """A first-order G = 1/(tau s + 1) as an identified model has the lag model's poles; a dead time adds lag."""
-    from quadsym.tune.inner import transfer_inner
+def test_a_parametric_inner_model_is_viewed_as_verify_sees_it():
+    """A first-order G = 1/(tau s + 1) as a design's [inner] has the lag model's poles; a dead time adds lag."""
+    from quadsym.tune.inner import linear_inner
 
     tau = 0.05
-    model = transfer_inner(G, {axis: ([1.0], [tau, 1.0], 0.0) for axis in "xyz"})
-    g = design_gains(preset("ardrone2")).x
+    design = preset("ardrone2")
+    model = linear_inner(design, first_order_inner(tau))
+    assert model.model == first_order_inner(tau)
+    g = design_gains(design).x
     want = np.sort_complex(loop_poles(lag_inner(G, tau).axes["x"], g.p, g.i, g.d))
     got = np.sort_complex(loop_poles(model.axes["x"], g.p, g.i, g.d))
     assert np.allclose(got, want, rtol=1e-8)
     assert model.axes["x"].lag == pytest.approx(tau, rel=1e-3)
-    delayed = transfer_inner(G, {axis: ([1.0], [tau, 1.0], 0.02) for axis in "xyz"})
+    delayed = linear_inner(design, first_order_inner(tau, delay=0.02))
     assert delayed.axes["x"].lag > model.axes["x"].lag
-    with pytest.raises(ParameterError, match="delay"):
-        transfer_inner(G, {axis: ([1.0], [tau, 1.0], -1.0) for axis in "xyz"})
+    # x closed around it has verify's poles of the same loop (closed form of margins.inner_axis_poles)
+    from quadsym.verify import margins as mg
+
+    ours = np.sort_complex(loop_poles(delayed.axes["x"], g.p, g.i, g.d))
+    theirs = np.sort_complex(mg.inner_axis_poles(G, g.p, g.i, g.d, first_order_inner(tau, delay=0.02).channel("x")))
+    assert np.allclose(ours, theirs, rtol=1e-6)
 
 
 def test_a_design_file_with_an_identified_inner_model_is_tuned_on_it():

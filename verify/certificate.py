@@ -47,7 +47,9 @@ class Certificate:
         axis ``gain_margin_db`` (dB), ``gain_reduction_margin_db`` (dB),
         ``phase_margin_deg`` (deg), ``delay_margin_s`` (s), ``crossover_rad_s``
         and ``phase_crossover_rad_s`` (rad/s) of the continuous loop
-        (``quadsym.linear.loops``), and ``loop``, what its plant is.
+        (``quadsym.linear.loops``), ``stable``, ``unstable_poles`` and ``reason`` (an unstable loop's
+        margins are nan, null in JSON, with the reason ``"unstable (N right-half-plane poles)"``), and
+        ``loop``, what its plant is.
     details : dict, optional
         Pole reports, the error-dynamics check, the flight's Lyapunov
         summary and tilts (plain JSON).
@@ -262,9 +264,11 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim
 
     loops = {axis: loop_transfer(design, axis) for axis in gains.axes}
     axis_margins = {axis: {**lt.margins().to_dict(), "loop": lt.source} for axis, lt in loops.items()}
-    smallest = min(m["delay_margin_s"] for m in axis_margins.values())
-    claims.append(_claim(f"loop delay margin covers the zero-order hold at {rate:g} Hz, T/2 "
-                         "(smallest over axes, s)", smallest, 0.5 / rate, ">="))
+    # an unstable loop has no delay margin: the claim needs every axis' loop stable first (value nan: fails)
+    stable = all(m["stable"] for m in axis_margins.values())
+    smallest = min(m["delay_margin_s"] for m in axis_margins.values()) if stable else math.nan
+    claims.append(_claim(f"loops stable and their delay margin covers the zero-order hold at {rate:g} Hz, T/2 "
+                         "(smallest over axes, s; none if a loop is unstable)", smallest, 0.5 / rate, ">="))
 
     details = {"full_loop": full.to_dict(), "sampled_loop": sampled.to_dict(), "error_dynamics_check": lyap}
     figures = {"full": full, "sampled": sampled, "gains": gains, "loops": loops}
@@ -391,11 +395,16 @@ def _markdown(cert):
               "motors and mixer); continuous, delays exact (`quadsym.linear.loops.loop_transfer`). The gain "
               "reduction margin is how far the gain may fall before the low-frequency, conditionally stable "
               "crossing reaches -1.", ""]
+    def margin(a, key, fmt):  # an unstable loop has none (the reason in the row)
+        return fmt.format(a[key]) if a.get("stable", True) else "none"
+
     lines += table(["axis", "gain margin (dB)", "gain reduction margin (dB)", "phase margin (deg)",
                     "delay margin (s)", "crossover (rad/s)", "loop"],
-                   [(axis, f"{a['gain_margin_db']:.2f}", f"{a['gain_reduction_margin_db']:.2f}",
-                     f"{a['phase_margin_deg']:.1f}", f"{a['delay_margin_s']:.4f}", f"{a['crossover_rad_s']:.3f}",
-                     a["loop"]) for axis, a in m["axes"].items()])
+                   [(axis, margin(a, "gain_margin_db", "{:.2f}"), margin(a, "gain_reduction_margin_db", "{:.2f}"),
+                     margin(a, "phase_margin_deg", "{:.1f}"), margin(a, "delay_margin_s", "{:.4f}"),
+                     f"{a['crossover_rad_s']:.3f}",
+                     a["loop"] + ("" if a.get("stable", True) else f" ({a['reason']}: no margins)"))
+                    for axis, a in m["axes"].items()])
     lines += ["", "![Bode plot](bode.png)", "", "![Nyquist plot](nyquist.png)", ""]
     lines += ["", "## Poles of the complete loop (continuous), designed ones identified", ""]
     lines += table(["axis", "designed", "found", "deviation"],

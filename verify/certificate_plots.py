@@ -186,8 +186,9 @@ def bode_plot(cert, path):
         m = cert.margins["axes"][axis]
         colour = _COLOURS[axis]
         mag_ax.semilogx(w, 20 * np.log10(np.abs(response)), color=colour,
-                        label=f"{axis}: GM {m['gain_margin_db']:.1f} dB, PM {m['phase_margin_deg']:.1f} deg, "
-                              f"delay margin {m['delay_margin_s']:.3f} s")
+                        label=(f"{axis}: GM {m['gain_margin_db']:.1f} dB, PM {m['phase_margin_deg']:.1f} deg, "
+                               f"delay margin {m['delay_margin_s']:.3f} s" if m.get("stable", True)
+                               else f"{axis}: {m['reason']}, no margins"))
         phase_ax.semilogx(w, phase, color=colour)
         if np.isfinite(m["crossover_rad_s"]):
             mag_ax.axvline(m["crossover_rad_s"], color=colour, lw=0.6, ls=":")

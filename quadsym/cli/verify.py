@@ -27,6 +27,14 @@ def _arguments(parser):
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+def _margins_line(a):
+    """One axis' margins, or that an unstable loop has none (and why)."""
+    if not a.get("stable", True):
+        return f"{a['reason']}: no gain, phase or delay margin"
+    return (f"gain margin {a['gain_margin_db']:.2f} dB, phase margin {a['phase_margin_deg']:.1f} deg, "
+            f"delay margin {a['delay_margin_s']:.3f} s, crossover {a['crossover_rad_s']:.3f} rad/s")
+
+
 def _run(args):
     """Certify the design; print the claims (or one JSON object) and write the certificate."""
     design = design_from_args(args)
@@ -48,7 +56,8 @@ def _run(args):
     from quadsym.verify.certificate import certify, write_certificate
 
     def show(c):  # each claim as soon as it is decided
-        print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.value:.4g} ({c.relation} {c.bound:.4g})", flush=True)
+        value = "none" if c.value != c.value else f"{c.value:.4g}"  # nan: no value (an unstable loop's margin)
+        print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {value} ({c.relation} {c.bound:.4g})", flush=True)
 
     cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights, on_claim=None if args.json else show,
                    campaign=args.campaign, workers=args.workers)
@@ -65,8 +74,7 @@ def _run(args):
         print(f"margins: attitude lag {m['attitude_lag_s']:.3f} s, controller rate >= {m['min_rate_hz']:.1f} Hz, "
               f"mass error {m['mass_error_pct']:.1f} %")
         for axis, a in m["axes"].items():
-            print(f"  {axis}: gain margin {a['gain_margin_db']:.2f} dB, phase margin {a['phase_margin_deg']:.1f} deg, "
-                  f"delay margin {a['delay_margin_s']:.3f} s, crossover {a['crossover_rad_s']:.3f} rad/s")
+            print(f"  {axis}: {_margins_line(a)}")
         for path in paths.values():
             print(f"wrote {path}")
         print("certificate:", "PASS" if cert.passed else "FAIL")

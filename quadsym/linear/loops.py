@@ -31,7 +31,9 @@ frequency response: crossovers by bracketing on a dense logarithmic grid and
 refining with Brent's method, the gain margin at each -180 degree crossing,
 the phase margin at each gain crossover, and the delay margin as the
 smallest phase margin (radians, taken in [0, 2 pi)) divided by its crossover
-frequency.
+frequency. They mean something only for a loop that is stable closed: a loop
+whose closed loop has a right-half-plane pole has none (:meth:`LoopTransfer.margins`
+gives them as nan with the pole count, JSON null with the reason).
 """
 
 import math
@@ -323,6 +325,9 @@ class LoopMargins:
         min over crossovers of (phase margin in [0, 2 pi) rad) / crossover (s).
     phase_crossover_rad_s : float
         Frequency of the gain margin's -180 degree crossing (rad/s); nan if none.
+    unstable_poles : int, optional
+        Right-half-plane poles of the closed loop 1 / (1 + L) (delay by Pade). Default 0. A loop
+        with any has no gain, phase or delay margin: the three are nan (:meth:`LoopTransfer.margins`).
     """
 
     gain_margin_db: float
@@ -331,6 +336,23 @@ class LoopMargins:
     crossover_rad_s: float
     delay_margin_s: float
     phase_crossover_rad_s: float
+    unstable_poles: int = 0
+
+    #: The fields that are margins (and mean nothing for an unstable loop).
+    MARGINS = ("gain_margin_db", "gain_reduction_margin_db", "phase_margin_deg", "delay_margin_s")
+
+    @property
+    def stable(self):
+        """True if the closed loop has no right-half-plane pole (the margins mean something)."""
+        return self.unstable_poles == 0
+
+    @property
+    def reason(self):
+        """Why there are no margins (``"unstable (2 right-half-plane poles)"``), or None for a stable loop."""
+        if self.stable:
+            return None
+        n = self.unstable_poles
+        return f"unstable ({n} right-half-plane pole{'s' if n != 1 else ''})"
 
     def to_dict(self):
         """Plain-JSON view (an infinite margin stays a float; the certificate writes it as null).
@@ -338,9 +360,28 @@ class LoopMargins:
         Returns
         -------
         dict
-            The fields by name, in dB, deg, rad/s and s.
+            The fields by name, in dB, deg, rad/s and s; ``stable`` (bool), ``unstable_poles``
+            (int) and ``reason`` (None, or ``"unstable (N right-half-plane poles)"``). For an
+            unstable loop the margins are None.
         """
-        return {k: float(getattr(self, k)) for k in self.__dataclass_fields__}
+        out = {k: float(getattr(self, k)) for k in self.__dataclass_fields__ if k != "unstable_poles"}
+        if not self.stable:
+            out.update({k: None for k in self.MARGINS})
+        return {**out, "stable": self.stable, "unstable_poles": int(self.unstable_poles), "reason": self.reason}
+
+    def describe(self):
+        """One line: the margins, or that there are none and why.
+
+        Returns
+        -------
+        str
+            E.g. ``"gain margin 23.17 dB, phase margin 55.2 deg, delay margin 0.748 s, crossover 1.288 rad/s"``
+            or ``"unstable (2 right-half-plane poles): no gain, phase or delay margin"``.
+        """
+        if not self.stable:
+            return f"{self.reason}: no gain, phase or delay margin"
+        return (f"gain margin {self.gain_margin_db:.2f} dB, phase margin {self.phase_margin_deg:.1f} deg, "
+                f"delay margin {self.delay_margin_s:.3f} s, crossover {self.crossover_rad_s:.3f} rad/s")
 
 
 def _wrap(angle):
@@ -506,9 +547,35 @@ class LoopTransfer:
         Returns
         -------
         LoopMargins
-            The margins (dB, deg, s, rad/s).
+            The margins (dB, deg, s, rad/s). A loop whose closed loop 1 / (1 + L) (delay by Pade) has a
+            right-half-plane pole has none: gain, phase and delay margins nan, ``unstable_poles`` > 0
+            (a crossing of -1 measured from an unstable loop says nothing about how far it is from
+            instability).
         """
-        return loop_margins(self.response, omega_min, omega_max)
+        from dataclasses import replace
+
+        margins = loop_margins(self.response, omega_min, omega_max)
+        unstable = self.unstable_poles()
+        if unstable:
+            return replace(margins, unstable_poles=unstable, **{k: math.nan for k in LoopMargins.MARGINS})
+        return margins
+
+    def unstable_poles(self, order=PADE_ORDER):
+        """Number of closed-loop poles in the right half-plane (real part > 1e-9 x the largest magnitude).
+
+        Parameters
+        ----------
+        order : int, optional
+            Pade order of the delay. Default :data:`PADE_ORDER`.
+
+        Returns
+        -------
+        int
+            0 for a stable loop.
+        """
+        poles = self.closed_loop_poles(order)
+        scale = max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0
+        return int(np.count_nonzero(poles.real > 1e-9 * scale))
 
     def __repr__(self):
         return f"LoopTransfer({self.axis}, {self.source}, delay={self.delay:g} s)"

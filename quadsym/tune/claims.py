@@ -15,7 +15,7 @@ import numpy as np
 
 from quadsym.design.gains import design_gains, designed_roots
 
-__all__ = ["claim_values", "outer_model", "lag_margin", "DEFAULT_MISSIONS"]
+__all__ = ["claim_values", "resolve_inner", "outer_model", "lag_margin", "DEFAULT_MISSIONS"]
 
 #: Missions flown to check the flight constraints and measured for the comparison.
 DEFAULT_MISSIONS = ("circle", "figure8")
@@ -43,26 +43,66 @@ def lag_margin(gravity, p, i, d):
     return max(0.0, d / p - i / (gravity * p * p))
 
 
-def outer_model(design, inner):
-    """The model of the certificate's outer-loop claims: the ideal inner loop, or ``inner``'s lag.
+def resolve_inner(design, inner):
+    """The design the tuner works on and the certificate's attitude lag, from the ``inner`` argument.
+
+    One inner model goes through the whole chain: the design's ``[inner]`` (or the model given in
+    its place) is what the complete-loop constraints, the flights and the certificate use.
 
     Parameters
     ----------
     design : Design
-        The design (its g).
-    inner : None, float or InnerModel
-        The ``inner`` argument of :func:`claim_values`.
+        The design.
+    inner : None, float or quadsym.design.inner.InnerModel
+        None: the design's own ``[inner]``; a number: a first-order attitude lag (s) the outer-loop
+        claims assume (the certificate's ``attitude_lag``; builtin inner loop only); an inner model:
+        it replaces the design's (and is carried by the tuned design).
 
     Returns
     -------
-    (InnerModel, float)
+    (Design, float)
+        The design (with the inner model) and the attitude lag (s).
+
+    Raises
+    ------
+    ParameterError
+        A lag that is not a number >= 0, or a lag with a parametric inner model.
+    """
+    from quadsym.common.errors import ParameterError
+    from quadsym.design.inner import InnerModel
+
+    if inner is None:
+        return design, 0.0
+    if isinstance(inner, InnerModel):
+        return design.with_inner(inner), 0.0
+    if isinstance(inner, bool) or not isinstance(inner, (int, float)) or not (math.isfinite(inner) and inner >= 0):
+        raise ParameterError("inner", inner, "None (the design's [inner]), a quadsym.design.inner.InnerModel or "
+                                             "an attitude lag >= 0 (s)")
+    if inner and not design.inner.builtin:
+        raise ParameterError("inner", inner, "None with a design that has its own [inner] model (put the lag there)")
+    return design, float(inner)
+
+
+def outer_model(design, inner):
+    """The model of the certificate's outer-loop claims: the design's parametric inner model, or a lag.
+
+    Parameters
+    ----------
+    design : Design
+        The design (its g and ``[inner]``).
+    inner : None, float or InnerModel
+        The ``inner`` argument of :func:`claim_values` (see :func:`resolve_inner`).
+
+    Returns
+    -------
+    (LinearInner, float)
         The model and the ``attitude_lag`` (s) to certify with.
     """
-    from .inner import InnerModel, inner_model, lag_inner
+    from .inner import lag_inner, linear_inner
 
-    if inner is None and not design.inner.builtin:  # a design file's [inner] model: verify's outer claims use it
-        return inner_model(design), 0.0
-    lag = 0.0 if inner is None or isinstance(inner, InnerModel) else float(inner)
+    design, lag = resolve_inner(design, inner)
+    if not design.inner.builtin:  # a design file's [inner] model: verify's outer claims use it
+        return linear_inner(design), 0.0
     return lag_inner(design.vehicle.gravity, lag), lag
 
 
@@ -76,17 +116,17 @@ def claim_values(design, rate=100.0, inner=None, missions=DEFAULT_MISSIONS, fly=
         The design.
     rate : float
         Controller rate (Hz).
-    inner : None, float or InnerModel
-        None: the builtin simulated inner loop (today's complete loop); a
+    inner : None, float or quadsym.design.inner.InnerModel
+        None: the design's own ``[inner]`` (builtin: the simulated inner loop); a
         number: an attitude lag (s), the certificate's ``attitude_lag``, in the
-        outer-loop claims (the complete loop stays builtin); an
-        :class:`~quadsym.tune.inner.InnerModel`: an identified inner loop in
-        place of the builtin one.
+        outer-loop claims (the complete loop stays builtin); an inner model in
+        place of the design's (:func:`resolve_inner`). The flights fly through it
+        (``quadsym.missions.inner_mission`` for a parametric one), as the certificate's do.
     missions : sequence of str
         Missions flown for ``tilt``, ``thrust`` and the RMS errors.
     fly : bool
         Fly the missions (without, the flight values are absent).
-    models : (InnerModel, InnerModel), optional
+    models : (LinearInner, LinearInner), optional
         The complete and outer models, when already built (they do not depend
         on the outer gains).
     extra_flights : sequence of str, optional
@@ -104,12 +144,12 @@ def claim_values(design, rate=100.0, inner=None, missions=DEFAULT_MISSIONS, fly=
     """
     from quadsym.verify.margins import counterparts
 
-    from .inner import InnerModel, builtin_inner, inner_model
+    from .inner import linear_inner
     from .loops import loop_poles, offset_overshoot, phase_margin, pole_deviation
 
+    design, _ = resolve_inner(design, inner)
     if models is None:
-        complete = (inner if isinstance(inner, InnerModel)
-                    else inner_model(design) if inner is None else builtin_inner(design))
+        complete = linear_inner(design)
         outer, _ = outer_model(design, inner)
     else:
         complete, outer = models
@@ -163,8 +203,12 @@ def claim_values(design, rate=100.0, inner=None, missions=DEFAULT_MISSIONS, fly=
                                      float(-np.max(np.log(np.abs(sampled.poles[alive]))) * rate))
     flights = {}
     if fly:
-        from quadsym.missions.mission import simulate
         from quadsym.sim.closed_loop import outer_parameters
+
+        if design.inner.builtin:
+            from quadsym.missions.mission import simulate
+        else:  # through the design's inner model, as the certificate flies it
+            from quadsym.missions.inner_mission import simulate_inner as simulate
         from quadsym.sim.scenario_metrics import scenario_metrics
 
         for mission in dict.fromkeys((*missions, *extra_flights)):

@@ -2,18 +2,20 @@
 
 The outer law's command per axis is ``u = a / g`` with a = g (P e + D e_dot + I sigma)
 (``quadsym.laws.equations.pid_acceleration``): a perfect inner loop gives
-pos'' = g u. An :class:`InnerModel` holds, per axis, the state-space model
-``x' = A x + B u``, ``[pos, vel] = C x`` of what actually happens between u
-and the position, and the equivalent lag of its angle response (s):
+pos'' = g u. The inner loop is described once, by :class:`quadsym.design.inner.InnerModel`
+(a design's ``[inner]``: builtin, or first/second order with a delay per channel); a
+:class:`LinearInner` is its linear view: per axis the state-space model
+``x' = A x + B u``, ``[pos, vel] = C x`` of what happens between u and the position, and the
+equivalent lag of its angle response (s):
 
 - :func:`builtin_inner`: the simulated inner loop (attitude PID, mixer, motors,
   rigid body) linearised at hover with CasADi, each axis reduced to its
   controllable and observable part;
+- :func:`parametric_inner`: a first- or second-order model's channels, as verify's plant
+  (``quadsym.linear.loops.axis_plant_state_space``, the delay by Pade);
 - :func:`lag_inner`: a first-order attitude lag tau (the ``attitude_lag`` the
   certificate assumes; tau = 0 is the ideal inner loop);
-- :func:`transfer_inner`: an identified angle response per axis, G(s) = num/den
-  with a dead time (Pade), e.g. the first- or second-order fits of ``quadsym identify``;
-- :func:`inner_model`: ``None`` -> builtin, a number -> lag, an :class:`InnerModel` as is.
+- :func:`linear_inner`: ``None`` -> the design's own ``[inner]``, a number -> lag, an inner model -> its view.
 """
 
 import math
@@ -24,7 +26,7 @@ import numpy as np
 from quadsym.common.errors import ParameterError
 from quadsym.design.params import AXES
 
-__all__ = ["design_responses", "AxisModel", "InnerModel", "builtin_inner", "lag_inner", "transfer_inner", "inner_model"]
+__all__ = ["AxisModel", "LinearInner", "builtin_inner", "lag_inner", "parametric_inner", "linear_inner"]
 
 
 @dataclass(frozen=True)
@@ -68,22 +70,30 @@ class AxisModel:
 
 
 @dataclass(frozen=True)
-class InnerModel:
-    """The inner loop of every axis, as the tuner and the margins see it.
+class LinearInner:
+    """The linear view of an inner model, per axis, as the tuner's NLP and claims see it.
+
+    Not a second description of an inner loop: the one description is
+    :class:`quadsym.design.inner.InnerModel` (a design's ``[inner]``); this holds its state-space
+    realisation per axis (:func:`linear_inner`), or the builtin loop's linearisation, or the
+    certificate's attitude lag.
 
     Parameters
     ----------
     name : str
-        What it is (``"builtin"``, ``"lag 0.05 s"``, an identified model's name).
+        What it is (``"builtin"``, ``"lag 0.05 s"``, the parametric model's kind).
     axes : dict
         ``"x"``, ``"y"``, ``"z"`` -> :class:`AxisModel`.
     gravity : float
         g (m/s^2) of the plant pos'' = g u.
+    model : quadsym.design.inner.InnerModel, optional
+        The parametric model it realises (None for the builtin loop and a lag).
     """
 
     name: str
     axes: dict
     gravity: float
+    model: object = None
 
 
 def _span(a, start, tol):
@@ -166,7 +176,7 @@ def builtin_inner(design, mixer="exact", motor_lag=True):
 
     Returns
     -------
-    InnerModel
+    LinearInner
         Per axis the reduced (A, B, C) from u = a/g to position and velocity,
         and the equivalent lag (:class:`AxisModel`) of the angle (x: pitch,
         y: roll) or thrust (z) response (s).
@@ -184,7 +194,7 @@ def builtin_inner(design, mixer="exact", motor_lag=True):
         a, b, cr = _reduce(a_full, b_full[:, k:k + 1], c)
         angle_lag = _lag_of(a, b, cr, v.gravity)
         axes[axis] = AxisModel(a, b, cr, angle_lag)
-    return InnerModel("builtin", axes, v.gravity)
+    return LinearInner("builtin", axes, v.gravity)
 
 
 def lag_inner(gravity, tau):
@@ -199,7 +209,7 @@ def lag_inner(gravity, tau):
 
     Returns
     -------
-    InnerModel
+    LinearInner
         Per axis pos'' = g theta, theta' = (u - theta)/tau (or pos'' = g u).
     """
     if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not (math.isfinite(tau) and tau >= 0):
@@ -213,119 +223,65 @@ def lag_inner(gravity, tau):
         b = np.array([[0.0], [gravity]])
         c = np.eye(2)
     model = AxisModel(a, b, c, float(tau))
-    return InnerModel("ideal" if tau == 0 else f"lag {tau:g} s", {axis: model for axis in AXES}, gravity)
+    return LinearInner("ideal" if tau == 0 else f"lag {tau:g} s", {axis: model for axis in AXES}, gravity)
 
 
-def transfer_inner(gravity, responses, name="identified", pade_order=2):
-    """An inner model from identified angle (or thrust) responses G(s) = num/den e^(-s delay), per axis.
+def parametric_inner(gravity, model, pade_order=None):
+    """The linear view of a first- or second-order :class:`quadsym.design.inner.InnerModel`, per axis.
+
+    Each axis is verify's own plant of that channel, :func:`quadsym.linear.loops.axis_plant_state_space`
+    (x <- pitch, y <- roll, z <- thrust, the delay by Pade), with its input scaled to u = a / g.
 
     Parameters
     ----------
     gravity : float
         g (m/s^2).
-    responses : dict
-        ``"x"``, ``"y"``, ``"z"`` -> ``(num, den, delay)``: coefficients of G (highest
-        power first, G(0) = 1 for a loop that holds its setpoint) and the dead time (s).
-    name : str, optional
-        Name of the model. Default "identified".
+    model : quadsym.design.inner.InnerModel
+        A parametric inner model (a design's ``[inner]``).
     pade_order : int, optional
-        Order of the Pade approximation of the dead time. Default 2.
+        Pade order of a delay. Default :data:`quadsym.linear.loops.PADE_ORDER` (verify's).
 
     Returns
     -------
-    InnerModel
-        Per axis pos'' = g G(s) u, with the equivalent lag of G.
-
-    Raises
-    ------
-    ParameterError
-        An axis missing, a negative or non-finite delay, or an improper G.
+    LinearInner
+        Per axis pos'' = g G(s) u, with the equivalent lag of G; named ``model.kind``.
     """
-    import control as ct
+    from quadsym.linear.loops import PADE_ORDER, axis_plant_state_space
 
     axes = {}
     for axis in AXES:
-        if axis not in responses:
-            raise ParameterError("responses", sorted(responses), "a response for each of x, y, z")
-        num, den, delay = responses[axis]
-        if not (isinstance(delay, (int, float)) and math.isfinite(delay) and delay >= 0):
-            raise ParameterError(f"responses[{axis!r}] delay", delay, "a finite number >= 0 (s)")
-        g = ct.tf(num, den)
-        if len(np.trim_zeros(np.atleast_1d(num), "f")) > len(np.trim_zeros(np.atleast_1d(den), "f")):
-            raise ParameterError(f"responses[{axis!r}]", (num, den), "a proper transfer function")
-        if delay > 0:
-            g = g * ct.tf(*ct.pade(delay, pade_order))
-        angle = ct.ss(g)
-        a_g, b_g, c_g, d_g = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (angle.A, angle.B, angle.C, angle.D))
-        n = a_g.shape[0]
-        # state (pos, vel, angle states): vel' = g (C x_g + D u)
-        a = np.zeros((n + 2, n + 2))
-        a[0, 1] = 1.0
-        a[1, 2:] = gravity * c_g[0]
-        a[2:, 2:] = a_g
-        b = np.zeros((n + 2, 1))
-        b[1, 0] = gravity * d_g[0, 0]
-        b[2:, :] = b_g
-        c = np.zeros((2, n + 2))
-        c[0, 0], c[1, 1] = 1.0, 1.0
+        plant = axis_plant_state_space(model.channel(axis), PADE_ORDER if pade_order is None else pade_order)
+        a, b, c = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (plant.A, plant.B, plant.C))
+        b = b * gravity  # per u = a / g
         axes[axis] = AxisModel(a, b, c, _lag_of(a, b, c, gravity))
-    return InnerModel(name, axes, gravity)
+    return LinearInner(model.kind, axes, gravity, model)
 
 
-def inner_model(design, inner=None):
-    """The inner model ``inner`` names: None -> :func:`builtin_inner`, a number -> :func:`lag_inner`.
+def linear_inner(design, inner=None):
+    """The linear view the tuner uses of the inner model ``inner`` names (by default the design's own).
 
     Parameters
     ----------
     design : Design
-        The design (its vehicle and attitude loop).
-    inner : None, float or InnerModel, optional
-        None: the builtin simulated inner loop; a lag (s); or a model.
+        The design (its vehicle, attitude loop and ``[inner]``).
+    inner : None, float or quadsym.design.inner.InnerModel, optional
+        None: the design's ``[inner]`` (builtin: the simulated loop linearised; parametric: its
+        channels); a number: a first-order attitude lag (s) on every axis; an inner model: that one
+        in place of the design's.
 
     Returns
     -------
-    InnerModel
+    LinearInner
         The model.
     """
-    if inner is None:
-        if not design.inner.builtin:  # the design file's [inner] table (an identified inner loop)
-            return transfer_inner(design.vehicle.gravity, design_responses(design.inner), name=design.inner.kind)
-        return builtin_inner(design)
-    if isinstance(inner, InnerModel):
+    from quadsym.design.inner import InnerModel
+
+    if isinstance(inner, LinearInner):
         return inner
-    return lag_inner(design.vehicle.gravity, inner)
-
-
-def design_responses(model):
-    """The per-axis responses ``(num, den, delay)`` of a design's parametric ``[inner]`` model.
-
-    Pitch drives x, roll drives y, the thrust z (ideal where the model gives no thrust channel),
-    as :mod:`quadsym.design.inner` says.
-
-    Parameters
-    ----------
-    model : quadsym.design.inner.InnerModel
-        A first- or second-order inner model.
-
-    Returns
-    -------
-    dict
-        ``"x"``, ``"y"``, ``"z"`` -> ``(num, den, delay)`` for :func:`transfer_inner`.
-    """
-    from quadsym.design.inner import AXIS_CHANNEL
-
-    out = {}
-    for axis, channel in AXIS_CHANNEL.items():
-        a = getattr(model, channel)
-        if a is None:
-            out[axis] = ([1.0], [1.0], 0.0)
-            continue
-        if a.kind == "first-order":
-            num, den = [a.gain], [a.tau, 1.0]
-        else:
-            wn, zeta = a.natural_frequency, a.damping_ratio
-            num, den = [a.gain * wn**2], [1.0, 2 * zeta * wn, wn**2]
-        if a.lag:
-            den = list(np.polymul(den, [a.lag, 1.0]))
-        out[axis] = (num, den, a.delay)
-    return out
+    if isinstance(inner, InnerModel):
+        design = design.with_inner(inner)
+    elif inner is not None:
+        return lag_inner(design.vehicle.gravity, inner)
+    if design.inner.builtin:
+        return builtin_inner(design)
+    return parametric_inner(design.vehicle.gravity, design.inner)

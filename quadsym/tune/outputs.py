@@ -17,16 +17,12 @@ __all__ = ["TUNE_FILES", "design_toml", "result_dict", "summary_lines", "markdow
 TUNE_FILES = ("design.toml", "gains.json", "tune.md", "tune.json", "tradeoff.png", "comparison.png")
 
 
-def _toml_number(value):
-    text = repr(float(value))
-    return text if text not in ("inf", "nan") else "inf"
-
-
 def design_toml(design, name=None):
-    """The design file (TOML) of ``design``, checked by reading it back.
+    """The design file (TOML) of ``design``, checked by reading it back equal.
 
-    The vehicle is written whole; the attitude loop, which design files do not
-    hold, comes from the preset whose attitude loop it is.
+    :func:`quadsym.design.design_file.design_to_toml` under a header: the vehicle whole, the
+    outer design, the attitude loop when it is not the default, and the ``[inner]`` model (with its
+    interval) unchanged, so that ``quadsym verify --design`` of the file certifies what ``tune`` did.
 
     Parameters
     ----------
@@ -43,37 +39,18 @@ def design_toml(design, name=None):
     Raises
     ------
     QuadsymError
-        If the attitude loop is neither a preset's nor the default one.
+        If the design does not read back equal from its file.
     """
-    from quadsym.design.design_file import design_from_mapping
-    from quadsym.design.params import DEFAULT_ATTITUDE
-    from quadsym.design.presets import PRESETS
+    from dataclasses import replace
+
+    from quadsym.design.design_file import design_from_mapping, design_to_toml
 
     import tomllib
 
-    name = name or design.name
-    base = next((p for p, d in PRESETS.items() if d.attitude == design.attitude and d.vehicle.name ==
-                 design.vehicle.name), None) or next((p for p, d in PRESETS.items() if d.attitude == design.attitude),
-                                                     None)
-    if base is None and design.attitude != DEFAULT_ATTITUDE:
-        raise QuadsymError("the design's attitude loop is neither a preset's nor the default: a design file "
-                           "cannot hold it")
-    v = design.vehicle.to_dict()
-    lines = ["# quadsym design file written by `quadsym tune`", f"name = {json.dumps(name)}"]
-    if base is not None:
-        lines.append(f"preset = {json.dumps(base)}   # for its attitude loop; the vehicle below is written whole")
-    lines += ["", "[vehicle]"]
-    for key in ("mass", "g", "arm_length", "thrust_factor", "drag_factor"):
-        lines.append(f"{key} = {_toml_number(v[key])}")
-    lines.append(f"inertia = [{', '.join(_toml_number(x) for x in v['inertia'])}]")
-    lines.append(f"max_rotor_speed = {_toml_number(v['max_rotor_speed'])}")
-    lines.append(f"motor_time_constant = {_toml_number(v['motor_time_constant'])}")
-    lines += ["", "[design]   # x, y, z"]
-    for key, attr in (("wn", "natural_frequency"), ("zeta", "damping_ratio"), ("lam", "lam")):
-        lines.append(f"{key} = [{', '.join(_toml_number(getattr(ax, attr)) for ax in design.axes.values())}]")
-    text = "\n".join(lines) + "\n"
+    design = replace(design, name=name or design.name)
+    text = "# quadsym design file written by `quadsym tune`\n" + design_to_toml(design)
     back = design_from_mapping(tomllib.loads(text), source="tuned design")
-    if back.axes != design.axes or back.attitude != design.attitude or back.vehicle.to_dict() != {**v, "name": name}:
+    if back != replace(design, vehicle=replace(design.vehicle, name=back.vehicle.name)):  # the file names the vehicle
         raise QuadsymError("the tuned design does not read back from its design file")
     return text
 

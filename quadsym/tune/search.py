@@ -258,10 +258,12 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
     constraints : dict, optional
         Constraint name -> bound, over the defaults of
         :data:`quadsym.tune.constraints.CONSTRAINTS`.
-    inner : None, float or InnerModel, optional
-        None: the builtin inner loop; a number: an attitude lag (s) the
-        outer-loop claims and the certificate assume; an identified
-        :class:`~quadsym.tune.inner.InnerModel` for the complete-loop constraints.
+    inner : None, float or quadsym.design.inner.InnerModel, optional
+        None: the design's own ``[inner]`` (builtin or identified); a number: an attitude lag (s)
+        the outer-loop claims and the certificate assume (builtin inner loop only); an inner model
+        in place of the design's. Whichever it is, it is the one model of the NLP's complete-loop
+        constraints, the missions flown, the certificate and the tuned design (which carries it,
+        interval included, unchanged).
     missions : sequence of str
         Missions flown for the flight constraints and the tracking objective.
     groups : {"xy+z", "xyz"}
@@ -293,7 +295,8 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
     from quadsym.sim.trajectories import SCENARIOS
     from quadsym.verify.certificate import certify
 
-    from .inner import InnerModel, builtin_inner
+    from .claims import resolve_inner
+    from .inner import linear_inner
     from .nlp import AxisProblem, solve_group
 
     if not isinstance(design, Design):
@@ -308,7 +311,9 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         if mission not in SCENARIOS or mission == "hover":
             raise ParameterError("missions", mission, f"scenarios of {', '.join(s for s in SCENARIOS if s != 'hover')}")
     limits = constraint_limits(constraints)
-    complete = inner if isinstance(inner, InnerModel) else builtin_inner(design)
+    design, lag = resolve_inner(design, inner)
+    inner = lag or None  # the design carries the inner model from here on
+    complete = linear_inner(design)
     outer, attitude_lag = outer_model(design, inner)
     models = (complete, outer)
     group_list = GROUPS[groups]
