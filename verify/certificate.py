@@ -17,7 +17,7 @@ from quadsym.design.gains import design_gains, designed_roots
 from .claims import Claim
 from .roots import check_roots
 
-__all__ = ["Certificate", "certify", "write_certificate", "TILT_SCENARIOS", "CERTIFICATE_FILES"]
+__all__ = ["Certificate", "certify", "write_certificate", "interval_line", "TILT_SCENARIOS", "CERTIFICATE_FILES"]
 
 #: Files :func:`write_certificate` writes.
 CERTIFICATE_FILES = ("certificate.md", "certificate.json", "poles.png", "lyapunov.png", "step.png", "bode.png",
@@ -57,6 +57,10 @@ class Certificate:
         Objects the figures are drawn from (pole reports, gains, flight, loops).
     inner : str, optional
         The inner model the claims use (:meth:`quadsym.design.inner.InnerModel.describe`).
+    interval : dict, optional
+        The certificate over the inner model's interval (``quadsym.verify.interval``): the models
+        certified and the worst model per claim; or ``{"point_estimate": True, "reason": ...}`` for a
+        design with an interval certified at its point estimate only. None: the design has no interval.
     """
 
     design_name: str
@@ -67,6 +71,12 @@ class Certificate:
     details: dict = field(default_factory=dict)
     figures: dict = field(default_factory=dict, repr=False)
     inner: str = "builtin"
+    interval: dict = None
+
+    @property
+    def point_estimate(self):
+        """True if the claims hold for the point estimate only (no interval, or ``--point-estimate``)."""
+        return self.interval is None or bool(self.interval.get("point_estimate"))
 
     @property
     def passed(self):
@@ -80,7 +90,8 @@ class Certificate:
         -------
         dict
             ``design``, ``passed``, ``rate_hz`` (Hz), ``attitude_lag_s`` (s),
-            ``inner``, ``claims``, ``margins``, ``details``; non-finite floats are None.
+            ``inner``, ``point_estimate`` (bool), ``interval`` (the models and the worst model per
+            claim, or None), ``claims``, ``margins``, ``details``; non-finite floats are None.
         """
         return _finite({
             "design": self.design_name,
@@ -88,6 +99,8 @@ class Certificate:
             "rate_hz": self.rate,
             "attitude_lag_s": self.attitude_lag,
             "inner": self.inner,
+            "point_estimate": self.point_estimate,
+            "interval": self.interval,
             "claims": [c.to_dict() for c in self.claims],
             "margins": self.margins,
             "details": self.details,
@@ -347,10 +360,23 @@ def _markdown(cert):
         "",
         f"**Overall: {'PASS' if cert.passed else 'FAIL'}**",
         "",
+        interval_line(cert),
+        "",
         *table(["claim", "value", "bound", "result"],
                [(c.name, f"{c.value:.4g}", f"{c.relation} {c.bound:.4g}", "pass" if c.passed else "**FAIL**")
                 for c in cert.claims]),
     ]
+    if cert.interval and not cert.point_estimate:
+        worst = cert.interval["worst"]
+        lines += ["", "## Over the identified interval: the worst model per claim", ""]
+        lines += table(["claim", "worst model", "value", "fails at"],
+                       [(w["claim"], w["model"], f"{w['value']:.4g}", ", ".join(w["failed_at"]) or "-")
+                        for w in worst])
+        lines += ["", "Models:", ""]
+        lines += table(["model", "parameters (point estimate elsewhere)", "certificate"],
+                       [(m["label"], "; ".join(f"{c}.{k} = {v:.4g}" for c, kv in m["values"].items()
+                                              for k, v in kv.items()) or "point estimate",
+                         "PASS" if m["passed"] else "FAIL") for m in cert.interval["models"]])
     lines += [
         "",
         "## How far the guarantee survives a real inner loop",
@@ -416,6 +442,29 @@ def _markdown(cert):
         f"{o['pole'][0]:.2f}{o['pole'][1]:+.2f}j (zeta {o['zeta']:.2f})" for o in full["others"]), "",
         "![poles](poles.png)", "", "![Lyapunov function](lyapunov.png)", "", "![error step response](step.png)", ""]
     return "\n".join(lines)
+
+
+def interval_line(cert):
+    """One line: over which models the claims hold (the interval's, or the point estimate only).
+
+    Parameters
+    ----------
+    cert : Certificate
+        The certificate.
+
+    Returns
+    -------
+    str
+        E.g. ``"certified over the identified interval: 17 models (nominal, 8 corners, 8 Latin-hypercube
+        samples); every claim at its worst model"`` or ``"point estimate only: ..."``.
+    """
+    iv = cert.interval
+    if iv is None:
+        return "point estimate only: the design's inner model has no interval"
+    if iv.get("point_estimate"):
+        return f"point estimate only: {iv['reason']}"
+    return (f"certified over the identified interval: {len(iv['models'])} models (nominal, {iv['corners']} corners, "
+            f"{iv['samples']} Latin-hypercube samples); every claim at its worst model")
 
 
 def write_certificate(cert, out, force=False):

@@ -35,6 +35,12 @@ def _arguments(parser):
     parser.add_argument("--out", metavar="DIR", help="write design.toml, gains.json, tune.md/json, figures and "
                                                      "the certificate here")
     parser.add_argument("--force", action="store_true", help="overwrite existing files")
+    parser.add_argument("--point-estimate", action="store_true",
+                        help="with an [inner] interval: optimise and certify the point estimate only (labelled so)")
+    parser.add_argument("--interval-samples", type=int, default=8, metavar="N",
+                        help="with an [inner] interval: Latin-hypercube models beside the nominal one and the "
+                             "corners, as verify's (default 8)")
+    parser.add_argument("--interval-seed", type=int, default=0, metavar="S", help="seed of those samples (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -59,6 +65,8 @@ def _run(args):
         if mission not in SCENARIOS or mission == "hover":
             raise UsageError(f"--missions: unknown mission {mission!r} (allowed: "
                              f"{', '.join(s for s in SCENARIOS if s != 'hover')})")
+    if args.interval_samples < 0:
+        raise UsageError(f"--interval-samples must be >= 0, got {args.interval_samples}")
     if args.out is not None:
         from quadsym.tune.outputs import TUNE_FILES
         from quadsym.verify.certificate import CERTIFICATE_FILES
@@ -69,7 +77,9 @@ def _run(args):
 
     try:
         result = tune(design, rate=rate, objective=args.objective, constraints=constraints, inner=lag,
-                      missions=missions, groups=args.groups, fly_certificate=not args.no_flights)
+                      missions=missions, groups=args.groups, fly_certificate=not args.no_flights,
+                      point_estimate=args.point_estimate, interval_samples=args.interval_samples,
+                      interval_seed=args.interval_seed)
     except NoFeasibleDesign as exc:
         message = " ".join(str(exc).split())
         print(f"quadsym tune: no feasible design: binding constraint {exc.constraint}: {message}", file=sys.stderr)

@@ -24,6 +24,12 @@ def _arguments(parser):
                         help="also claim >= 99 %% success with 95 %% confidence over N uncertain figure-8 flights "
                              "(299 without a failure pass)")
     parser.add_argument("--workers", type=int, default=1, metavar="W", help="local processes of --campaign")
+    parser.add_argument("--point-estimate", action="store_true",
+                        help="with an [inner] interval: certify the point estimate only (labelled so)")
+    parser.add_argument("--interval-samples", type=int, default=8, metavar="N",
+                        help="with an [inner] interval: Latin-hypercube models certified beside the nominal one and "
+                             "the corners (default 8)")
+    parser.add_argument("--interval-seed", type=int, default=0, metavar="S", help="seed of those samples (default 0)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -53,25 +59,35 @@ def _run(args):
         from quadsym.verify.certificate import CERTIFICATE_FILES
 
         check_out(args.out, CERTIFICATE_FILES, args.force)
-    from quadsym.verify.certificate import certify, write_certificate
+    from quadsym.verify.certificate import interval_line, write_certificate
+    from quadsym.verify.interval import certify_design
 
     def show(c):  # each claim as soon as it is decided
         value = "none" if c.value != c.value else f"{c.value:.4g}"  # nan: no value (an unstable loop's margin)
         print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {value} ({c.relation} {c.bound:.4g})", flush=True)
 
-    cert = certify(design, rate=rate, attitude_lag=lag, fly=not args.no_flights, on_claim=None if args.json else show,
-                   campaign=args.campaign, workers=args.workers)
+    if args.interval_samples < 0:
+        raise UsageError(f"--interval-samples must be >= 0, got {args.interval_samples}")
+    cert = certify_design(design, rate, lag, not args.no_flights, None if args.json else show, args.campaign,
+                          args.workers, args.point_estimate, args.interval_samples, args.interval_seed)
     paths = {}
     if args.out is not None:
         paths = write_staged(args.out, args.force, lambda directory: write_certificate(cert, directory))
     report = cert.to_dict()
     if args.json:
-        print(json.dumps({"passed": report["passed"], "inner": report["inner"], "claims": report["claims"],
-                          "margins": report["margins"], "paths": paths}))
+        print(json.dumps({"passed": report["passed"], "inner": report["inner"],
+                          "point_estimate": report["point_estimate"], "interval": report["interval"],
+                          "claims": report["claims"], "margins": report["margins"], "paths": paths}))
     else:
         m = cert.margins
         print(f"inner loop: {cert.inner}")
-        print(f"margins: attitude lag {m['attitude_lag_s']:.3f} s, controller rate >= {m['min_rate_hz']:.1f} Hz, "
+        print(interval_line(cert))
+        if not cert.point_estimate:
+            for w in cert.interval["worst"]:
+                if not w["passed_everywhere"]:
+                    print(f"  fails at {', '.join(w['failed_at'])}: {w['claim']}")
+        margins_of = "" if cert.point_estimate else " (nominal model)"
+        print(f"margins{margins_of}: attitude lag {m['attitude_lag_s']:.3f} s, controller rate >= {m['min_rate_hz']:.1f} Hz, "
               f"mass error {m['mass_error_pct']:.1f} %")
         for axis, a in m["axes"].items():
             print(f"  {axis}: {_margins_line(a)}")

@@ -289,7 +289,10 @@ class InnerAxis:
             head = f"second-order wn {self.natural_frequency:g} rad/s, zeta {self.damping_ratio:g}"
             if self.lag:
                 head += f", lag {self.lag:g} s"
-        return f"{head}, delay {self.delay:g} s, gain {self.gain:g}"
+        text = f"{head}, delay {self.delay:g} s, gain {self.gain:g}"
+        if self.interval:
+            text += " (interval " + ", ".join(f"{k} [{lo:g}, {hi:g}]" for k, (lo, hi) in self.interval.items()) + ")"
+        return text
 
 
 @dataclass(frozen=True)
@@ -342,6 +345,11 @@ class InnerModel:
     def builtin(self):
         """True for quadsym's own attitude loop and plant."""
         return self.kind == "builtin"
+
+    @property
+    def has_interval(self):
+        """True if a channel carries an identified interval (:attr:`InnerAxis.interval`)."""
+        return any(getattr(self, c) is not None and getattr(self, c).interval for c in CHANNELS)
 
     def channel(self, axis):
         """The channel that carries an outer axis: x -> pitch, y -> roll, z -> thrust.

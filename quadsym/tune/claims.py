@@ -15,7 +15,7 @@ import numpy as np
 
 from quadsym.design.gains import design_gains, designed_roots
 
-__all__ = ["claim_values", "resolve_inner", "outer_model", "lag_margin", "DEFAULT_MISSIONS"]
+__all__ = ["claim_values", "worst_claim_values", "resolve_inner", "outer_model", "lag_margin", "DEFAULT_MISSIONS"]
 
 #: Missions flown to check the flight constraints and measured for the comparison.
 DEFAULT_MISSIONS = ("circle", "figure8")
@@ -229,3 +229,46 @@ def claim_values(design, rate=100.0, inner=None, missions=DEFAULT_MISSIONS, fly=
             if tracked:
                 values["tracking"] = float(np.mean(tracked))
     return {"values": values, "axes": axes, "missions": flights}
+
+
+def worst_claim_values(claims):
+    """The worst of several :func:`claim_values` results of one design at different inner models.
+
+    Per constraint (overall and per axis) the worst value by its relation (the largest of a
+    ``<=`` constraint, the smallest of a ``>=`` one; ``decay`` the smallest); the poles, the
+    tracking objective and the missions are the first result's (the nominal model, the one flown).
+
+    Parameters
+    ----------
+    claims : list of dict
+        :func:`claim_values` results, the nominal model's first.
+
+    Returns
+    -------
+    dict
+        The same shape as one result.
+    """
+    from .constraints import CONSTRAINTS
+
+    def worst(name, values):
+        values = [v for v in values if v is not None]
+        if not values:
+            return None
+        if any(isinstance(v, float) and math.isnan(v) for v in values):
+            return math.nan
+        relation = CONSTRAINTS[name].relation if name in CONSTRAINTS else ">="
+        return max(values) if relation == "<=" else min(values)
+
+    first = claims[0]
+    values = dict(first["values"])
+    for name in first["values"]:
+        if name not in ("tracking", "tilt", "thrust"):
+            values[name] = worst(name, [c["values"].get(name) for c in claims])
+    axes = {}
+    for axis, row in first["axes"].items():
+        axes[axis] = dict(row)
+        for name, value in row.items():
+            if isinstance(value, (int, float)) and name != "crossover_rad_s":
+                key = "decay_margin" if name in ("decay", "decay_sampled") else name
+                axes[axis][name] = worst(key, [c["axes"][axis][name] for c in claims])
+    return {"values": values, "axes": axes, "missions": first["missions"], "models": len(claims)}

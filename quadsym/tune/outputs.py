@@ -99,6 +99,8 @@ def result_dict(result):
         "rate_hz": result.rate,
         "attitude_lag_s": result.attitude_lag,
         "inner": result.inner,
+        "point_estimate": result.certificate.point_estimate,
+        "interval": result.certificate.to_dict()["interval"],
         "limits": result.limits,
         "start": side("start"),
         "tuned": side("tuned"),
@@ -150,6 +152,9 @@ def summary_lines(result):
                      f"({m['rms_error_m'] / s['rms_error_m']:.3f} x), Err% {s['err_percent']:.3g} -> "
                      f"{m['err_percent']:.3g}, max tilt {m['max_tilt_rad']:.3g} rad")
     lines.append(result.note)
+    from quadsym.verify.certificate import interval_line
+
+    lines.append(interval_line(result.certificate))
     lines.append("certificate: start " + ("PASS" if result.start_certificate.passed else "FAIL") + ", tuned "
                  + ("PASS" if result.certificate.passed else "FAIL"))
     return lines

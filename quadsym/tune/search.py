@@ -242,8 +242,16 @@ def _describe(name, limits):
 
 
 def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, missions=DEFAULT_MISSIONS,
-         groups="xy+z", fly_certificate=False, sweep_points=7, fix=None, bounds=None):
+         groups="xy+z", fly_certificate=False, sweep_points=7, fix=None, bounds=None, point_estimate=False,
+         interval_samples=None, interval_seed=0):
     """Find the design that optimises ``objective`` under the constraints, certificate passing.
+
+    The inner model is the design's ``[inner]`` throughout. Over its interval (when it has one) the
+    NLP states every constraint at every model (corners and samples, the decay objective the worst
+    of them); each candidate's linear values are the worst over the models
+    (:func:`quadsym.tune.claims.worst_claim_values`), its missions flown at the nominal model, and
+    the certificate is the certificate over the interval
+    (:func:`quadsym.verify.interval.certify_design`), as ``quadsym verify`` gives it.
 
     Parameters
     ----------
@@ -276,6 +284,15 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         Passed to :func:`quadsym.tune.nlp.solve_group` (``{"lam": "default"}``).
     bounds : dict, optional
         Passed to :func:`quadsym.tune.nlp.solve_group`.
+    point_estimate : bool, optional
+        With an interval on the design's ``[inner]``: optimise and certify the point estimate
+        only (the certificate says so). Default False: against the worst of the interval's models.
+    interval_samples : int, optional
+        Latin-hypercube models of the interval beside the nominal one and the corners
+        (``quadsym.verify.interval.interval_models``). Default
+        :data:`quadsym.verify.interval.DEFAULT_SAMPLES`.
+    interval_seed : int, optional
+        Their seed. Default 0.
 
     Returns
     -------
@@ -293,9 +310,7 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
     from quadsym.common.checks import positive
     from quadsym.design.params import Design
     from quadsym.sim.trajectories import SCENARIOS
-    from quadsym.verify.certificate import certify
-
-    from .claims import resolve_inner
+    from .claims import resolve_inner, worst_claim_values
     from .inner import linear_inner
     from .nlp import AxisProblem, solve_group
 
@@ -311,10 +326,17 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         if mission not in SCENARIOS or mission == "hover":
             raise ParameterError("missions", mission, f"scenarios of {', '.join(s for s in SCENARIOS if s != 'hover')}")
     limits = constraint_limits(constraints)
+    from quadsym.verify.interval import DEFAULT_SAMPLES, certify_design, interval_models
+
     design, lag = resolve_inner(design, inner)
     inner = lag or None  # the design carries the inner model from here on
-    complete = linear_inner(design)
-    outer, attitude_lag = outer_model(design, inner)
+    samples = DEFAULT_SAMPLES if interval_samples is None else interval_samples
+    over_interval = design.inner.has_interval and not point_estimate
+    variants = ([design.with_inner(m) for _, _, m in interval_models(design.inner, samples, interval_seed)]
+                if over_interval else [design])
+    model_pairs = [(linear_inner(d), outer_model(d, inner)[0]) for d in variants]
+    complete, outer = model_pairs[0]
+    _, attitude_lag = outer_model(design, inner)
     models = (complete, outer)
     group_list = GROUPS[groups]
     v = design.vehicle
@@ -324,11 +346,22 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
     extra = TILT_SCENARIOS if fly_certificate else ()
 
     def evaluate(candidate):
-        claims = claim_values(candidate, rate, inner, missions, True, models, extra)
+        if not over_interval:
+            claims = claim_values(candidate, rate, inner, missions, True, models, extra)
+        else:  # the worst over the interval's models; flown at the nominal one
+            from dataclasses import replace as _replace
+
+            claims = worst_claim_values([claim_values(_replace(candidate, inner=d.inner), rate, None, missions, k == 0,
+                                                      pair, extra if k == 0 else ())
+                                         for k, (d, pair) in enumerate(zip(variants, model_pairs))])
         return claims, check_values(claims["values"], limits)
 
-    problems = {g: [AxisProblem(a, complete.axes[a], outer.axes[a], outer.axes[a].lag if outer.axes[a].lag > 0
-                                else complete.axes[a].lag) for a in g] for g in group_list}
+    def certify(candidate, rate, attitude_lag, fly):
+        return certify_design(candidate, rate, attitude_lag, fly, point_estimate=point_estimate, samples=samples,
+                              seed=interval_seed)
+
+    problems = {g: [AxisProblem(a, cm.axes[a], om.axes[a], om.axes[a].lag if om.axes[a].lag > 0
+                                else cm.axes[a].lag) for cm, om in model_pairs for a in g] for g in group_list}
     nlp_limits = {k: limits[k] for k in ("decay_margin", "loop_tolerance", "sampled_loop_tolerance",
                                          "sampled_tolerance", "lag_ratio", "phase_margin")}
     start_values = {g: _group_values(design, g) for g in group_list}
