@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from quadsym import preset
-from quadsym.campaign.failures import classify_flight
+from quadsym.campaign.failures import ERROR_BOUND, TILT_MARGIN, classify_flight
 from quadsym.campaign.flights import CampaignSpec, fly_flight, same_record
 from quadsym.campaign.run import run_campaign
 from quadsym.campaign.stats import binomial_interval, flights_needed, lower_bound
@@ -140,13 +140,26 @@ def _fake(z=0.75, phi=0.0, error=0.0, mode="HOVER", n=5):
 
 
 def test_classify_flight_kinds():
+    """The campaign judges by the one catalogue (quadsym.sim.failures): its bounds, not a second set."""
+    from quadsym.sim import failures as catalogue
+
     assert classify_flight(_fake()) == (False, None)
-    assert classify_flight(_fake(phi=2.0)) == (True, "flip")
-    assert classify_flight(_fake(phi=math.pi / 6 + 0.1)) == (True, "tilt")
-    assert classify_flight(_fake(phi=math.pi / 6 + 0.05)) == (False, None)  # within the 5 degree margin
-    assert classify_flight(_fake(error=1.5)) == (True, "fly_away")
-    assert classify_flight(_fake(z=-0.02)) == (True, "ground_strike")
+    assert classify_flight(_fake(phi=2.0)) == (True, "flip")  # cos(2) < 0: turned over
+    assert classify_flight(_fake(phi=math.pi / 6 + catalogue.TILT_MARGIN + 0.02)) == (True, "tilt")
+    assert classify_flight(_fake(phi=math.pi / 6 + catalogue.TILT_MARGIN - 0.02)) == (False, None)  # within it
+    for excess, failed in ((0.5, True), (-0.5, False)):  # the vehicle drifts from a still reference
+        away = _fake()
+        away.state[-1, 0] = catalogue.FLY_AWAY_MARGIN + excess
+        assert classify_flight(away) == ((True, "fly_away") if failed else (False, None))
+    # a reference jump (a goal-point step) is a legitimate error: the bound follows it
+    assert classify_flight(_fake(error=catalogue.FLY_AWAY_MARGIN + 0.5)) == (False, None)
+    drop = _fake()  # meets the ground at 2 m/s, twice the catalogue's strike speed
+    drop.state[-1, 2], drop.state[-2:, 5] = -0.01, -2.0
+    assert classify_flight(drop) == (True, "ground_strike")
+    drop.mode[-2:] = ["LAND_EMERGENCY"] * 2  # the drop the operator asked for
+    assert classify_flight(drop) == (False, None)
     assert classify_flight(_fake(z=-0.02, mode="IDLE")) == (False, None)  # resting on the ground
+    assert TILT_MARGIN == catalogue.TILT_MARGIN and ERROR_BOUND == catalogue.FLY_AWAY_MARGIN
     nan = _fake()
     nan.state[2, 3] = math.nan
     assert classify_flight(nan) == (True, "diverged")

@@ -98,3 +98,29 @@ def test_an_interval_that_reaches_instability_fails_where_the_point_estimate_pas
     assert hold["failed_at"] == [long_delay["label"]] and math.isnan(hold["value"])
     stable = next(w for w in cert.interval["worst"] if w["claim"].startswith("complete loop (outer law"))
     assert stable["failed_at"] == [long_delay["label"]]
+
+
+def test_tune_writes_the_inner_model_back_and_verify_of_its_file_is_tunes_certificate(quadsym_exe, tmp_path):
+    """The chain from the command line: `tune --design d --out t` keeps [inner] (interval included) unchanged in
+    t/design.toml, and `verify --design t/design.toml` states exactly the claims of tune's final certificate."""
+    import subprocess
+
+    design = _design({"wn": [22.0, 28.0]})
+    path = tmp_path / "d.toml"
+    path.write_text(design_to_toml(design))
+    common = ["--no-flights", "--interval-samples", "1", "--json"]
+    done = subprocess.run([quadsym_exe, "tune", "--design", str(path), "--missions", "circle", "--out",
+                           str(tmp_path / "t"), *common], capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr
+    tuned = json.loads(done.stdout)
+    assert tuned["passed"] and tuned["point_estimate"] is False and len(tuned["interval"]["models"]) == 4
+    written = load_design(tmp_path / "t" / "design.toml")
+    assert written.inner == design.inner and written.inner.pitch.interval == {"wn": (22.0, 28.0)}
+    assert written.axes != design.axes  # tuned
+    done = subprocess.run([quadsym_exe, "verify", "--design", str(tmp_path / "t" / "design.toml"), *common],
+                          capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr
+    verified = json.loads(done.stdout)
+    certificate = json.loads((tmp_path / "t" / "certificate.json").read_text())
+    assert verified["claims"] == certificate["claims"]
+    assert verified["interval"] == certificate["interval"] and verified["inner"] == certificate["inner"]

@@ -1,25 +1,20 @@
-"""Whether a flight failed, and how: one function, :func:`classify_flight`, so that the simulator's own
-failure detection can replace it later.
+"""Whether a campaign flight failed, and how: :func:`classify_flight`, judged by the one failure catalogue.
 
-A flight fails when, in this order of precedence:
+The vehicle's failures and their thresholds are those of :mod:`quadsym.sim.failures`
+(:func:`~quadsym.sim.failures.detect_failures`, the catalogue every flight is judged by: tilt
+beyond the limit plus :data:`~quadsym.sim.failures.TILT_MARGIN`, flip, ground strike faster than
+:data:`~quadsym.sim.failures.GROUND_STRIKE_SPEED`, fly-away beyond
+:data:`~quadsym.sim.failures.FLY_AWAY_MARGIN` plus the largest reference jump, rotor saturation).
+A campaign adds what is not a kind of vehicle failure but still a failed mission:
 
 - ``diverged``: its state is not finite (the integration blew up);
-- ``flip``: roll or pitch beyond pi/2 rad at any time;
-- ``ground_strike``: below ``z = -0.01`` m while it should be airborne (HOVER,
-  PATH_TRACK, or TAKEOFF once it has climbed above the landed altitude,
-  0.1 m): resting on the ground the stiff ground model sinks it 0.01 m
-  (``g / k``), and a landing drops it from 0.1 m with the motors off, so those
-  phases are not strikes;
-- ``tilt``: roll or pitch beyond the commanded tilt limit plus ``tilt_margin``
-  (the loop clips its commands at the limit; beyond it plus a margin the
-  inner loop has lost the attitude);
-- ``fly_away``: the position error ``||xi_d - xi||`` beyond ``error_bound``
-  while airborne (HOVER, PATH_TRACK);
 - ``incomplete``: the mission was not flown: the flight lasted past the
   track start but never tracked the path (it did not take off, or never
   reached the hover height), or the flight-mode machine timed out on lost
   position data and hovered or landed early.
 
+Precedence: diverged, flip, ground_strike, tilt, fly_away, incomplete, rotor_saturation (a
+vehicle too heavy to take off saturates its rotors: the mission not flown is what is reported).
 (``quadsym.campaign.flights`` adds ``diverged`` for a flight whose position
 stops being finite before it ends: the flight-mode machine refuses it.)
 """
@@ -28,16 +23,16 @@ import math
 
 import numpy as np
 
+from quadsym.sim import failures as _catalogue
+
 __all__ = ["FAILURE_KINDS", "TILT_MARGIN", "ERROR_BOUND", "classify_flight"]
 
 #: Failure kinds in order of precedence.
-FAILURE_KINDS = ("diverged", "flip", "ground_strike", "tilt", "fly_away", "incomplete")
-#: Default margin over the tilt limit (rad): 5 degrees.
-TILT_MARGIN = math.radians(5.0)
-#: Default fly-away bound on the position error (m).
-ERROR_BOUND = 1.0
-_GROUND = -0.01
-_LANDED = 0.1
+FAILURE_KINDS = ("diverged", "flip", "ground_strike", "tilt", "fly_away", "incomplete", "rotor_saturation")
+#: Default margin over the tilt limit (rad): the catalogue's.
+TILT_MARGIN = _catalogue.TILT_MARGIN
+#: Default fly-away bound on the position error above the largest reference jump (m): the catalogue's.
+ERROR_BOUND = _catalogue.FLY_AWAY_MARGIN
 
 
 def classify_flight(result, tilt_margin=TILT_MARGIN, error_bound=ERROR_BOUND):
@@ -47,12 +42,12 @@ def classify_flight(result, tilt_margin=TILT_MARGIN, error_bound=ERROR_BOUND):
     ----------
     result : SimulationResult
         The flight (``quadsym.missions.mission.simulate``); its config's tilt
-        limit is the one compared with, its track window and transitions tell
-        whether the mission was flown.
+        limit and the vehicle's rotor speed limit (when it has one) are the ones
+        compared with, its track window and transitions tell whether the mission was flown.
     tilt_margin : float
         Margin over the tilt limit (rad).
     error_bound : float
-        Largest position error tolerated while airborne (m).
+        Position error tolerated above the largest reference jump while flying (m).
 
     Returns
     -------
@@ -64,24 +59,20 @@ def classify_flight(result, tilt_margin=TILT_MARGIN, error_bound=ERROR_BOUND):
     state = np.asarray(result.state)
     if not np.all(np.isfinite(state)):
         return True, "diverged"
-    tilt = np.max(np.abs(state[:, 6:8]), axis=1)
-    if np.any(tilt > math.pi / 2):
-        return True, "flip"
+    vehicle = getattr(result.config, "plant_vehicle", None)
+    max_speed = getattr(vehicle, "max_rotor_speed", None) or math.inf
+    found = {f.kind for f in _catalogue.detect_failures(result.t, state, result.reference, result.mode,
+                                                        result.config.tilt_limit, max_speed,
+                                                        tilt_margin=tilt_margin, fly_away_margin=error_bound)}
+    for kind in ("flip", "ground_strike", "tilt", "fly_away"):
+        if kind in found:
+            return True, kind
     mode = np.asarray(result.mode)
-    z = state[:, 2]
-    climbed = np.maximum.accumulate(z) > _LANDED
-    airborne = (mode == "HOVER") | (mode == "PATH_TRACK")
-    if np.any((z < _GROUND) & (airborne | ((mode == "TAKEOFF") & climbed))):
-        return True, "ground_strike"
-    limit = result.config.tilt_limit if result.config.tilt_limit is not None else math.pi / 2
-    if np.any(tilt > limit + tilt_margin):
-        return True, "tilt"
-    error = np.linalg.norm(result.reference[:, 0:3] - state[:, 0:3], axis=1)
-    if np.any(error[airborne] > error_bound):
-        return True, "fly_away"
     start = result.track_window[0]
     never_tracked = result.t[-1] >= start + 1.0 and not np.any(mode == "PATH_TRACK")
     timed_out = any(reason in ("position timeout", "position lost") for *_, reason in result.transitions)
     if never_tracked or timed_out:
         return True, "incomplete"
+    if "rotor_saturation" in found:
+        return True, "rotor_saturation"
     return False, None

@@ -139,7 +139,8 @@ def touchdowns(t, state):
     return [(float(t[k]), float(speed[k])) for k in np.nonzero(touch)[0]]
 
 
-def detect_failures(t, state, reference, mode, tilt_limit, max_rotor_speed, period=None):
+def detect_failures(t, state, reference, mode, tilt_limit, max_rotor_speed, period=None, tilt_margin=TILT_MARGIN,
+                    fly_away_margin=FLY_AWAY_MARGIN):
     """The failures of one flight.
 
     Parameters
@@ -157,10 +158,14 @@ def detect_failures(t, state, reference, mode, tilt_limit, max_rotor_speed, peri
     tilt_limit : float or None
         The commanded tilt limit (rad); None: :data:`UNLIMITED_TILT` is the bound.
     max_rotor_speed : float
-        The rotors' speed limit (rad/s).
+        The rotors' speed limit (rad/s); inf: no saturation check.
     period : float, optional
         Sample period (s), for the smooth part of the reference's motion;
         default the first time step.
+    tilt_margin : float, optional
+        Margin over the tilt limit (rad). Default :data:`TILT_MARGIN`.
+    fly_away_margin : float, optional
+        Position error allowed above the largest reference jump (m). Default :data:`FLY_AWAY_MARGIN`.
 
     Returns
     -------
@@ -182,7 +187,7 @@ def detect_failures(t, state, reference, mode, tilt_limit, max_rotor_speed, peri
     phi, theta = state[:, 6], state[:, 7]
     tilt = np.fmax(np.abs(phi), np.abs(theta))
     tilt = np.where(np.isfinite(tilt), tilt, math.inf)
-    bound = (UNLIMITED_TILT if tilt_limit is None else tilt_limit + TILT_MARGIN)
+    bound = (UNLIMITED_TILT if tilt_limit is None else tilt_limit + tilt_margin)
     found.append(_first(t, flying & (tilt > bound), tilt, bound, "tilt"))
 
     upright = np.cos(phi) * np.cos(theta)
@@ -199,14 +204,15 @@ def detect_failures(t, state, reference, mode, tilt_limit, max_rotor_speed, peri
     if n > 1:
         step = reference[1:, 0:3] - reference[:-1, 0:3] - period * reference[1:, 3:6]
         jumps[1:] = np.linalg.norm(np.nan_to_num(step), axis=1)
-    allowed = FLY_AWAY_MARGIN + np.maximum.accumulate(jumps)
+    allowed = fly_away_margin + np.maximum.accumulate(jumps)
     away = flying & (error > allowed)
     if away.any():
         k = int(np.argmax(away))
         found.append(Failure("fly_away", float(t[k]), float(np.max(error[away])), float(allowed[k])))
 
-    omega = state[:, 12:16]
-    at_limit = ((omega >= 0.99 * max_rotor_speed) | (omega <= 0.01 * max_rotor_speed)).any(axis=1)
-    stuck = _run_lengths(t, flying & at_limit)
-    found.append(_first(t, stuck > SATURATION_TIME, stuck, SATURATION_TIME, "rotor_saturation"))
+    if math.isfinite(max_rotor_speed):  # without a limit (or without rotors) there is no saturation
+        omega = state[:, 12:16]
+        at_limit = ((omega >= 0.99 * max_rotor_speed) | (omega <= 0.01 * max_rotor_speed)).any(axis=1)
+        stuck = _run_lengths(t, flying & at_limit)
+        found.append(_first(t, stuck > SATURATION_TIME, stuck, SATURATION_TIME, "rotor_saturation"))
     return [f for f in found if f is not None]
