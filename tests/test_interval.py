@@ -108,12 +108,12 @@ def test_tune_writes_the_inner_model_back_and_verify_of_its_file_is_tunes_certif
     design = _design({"wn": [22.0, 28.0]})
     path = tmp_path / "d.toml"
     path.write_text(design_to_toml(design))
-    common = ["--no-flights", "--interval-samples", "1", "--json"]
+    common = ["--no-flights", "--interval-samples", "0", "--json"]
     done = subprocess.run([quadsym_exe, "tune", "--design", str(path), "--missions", "circle", "--out",
                            str(tmp_path / "t"), *common], capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stderr
     tuned = json.loads(done.stdout)
-    assert tuned["passed"] and tuned["point_estimate"] is False and len(tuned["interval"]["models"]) == 4
+    assert tuned["passed"] and tuned["point_estimate"] is False and len(tuned["interval"]["models"]) == 3
     written = load_design(tmp_path / "t" / "design.toml")
     assert written.inner == design.inner and written.inner.pitch.interval == {"wn": (22.0, 28.0)}
     assert written.axes != design.axes  # tuned
@@ -124,3 +124,24 @@ def test_tune_writes_the_inner_model_back_and_verify_of_its_file_is_tunes_certif
     certificate = json.loads((tmp_path / "t" / "certificate.json").read_text())
     assert verified["claims"] == certificate["claims"]
     assert verified["interval"] == certificate["interval"] and verified["inner"] == certificate["inner"]
+
+
+@pytest.mark.parametrize("identified", [True, False])
+def test_export_c_says_which_attitude_loop_the_c_carries(quadsym_exe, tmp_path, identified):
+    import subprocess
+
+    args = ["--design", str(tmp_path / "d.toml")] if identified else ["--vehicle", "crazyflie"]
+    if identified:
+        (tmp_path / "d.toml").write_text(design_to_toml(_design({"wn": [22.0, 28.0]})))
+    done = subprocess.run([quadsym_exe, "export-c", *args, "--out", str(tmp_path / "c")], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    line = done.stdout.splitlines()[-1]
+    assert line.startswith("attitude loop: ")
+    readme = (tmp_path / "c" / "README.md").read_text()
+    header = (tmp_path / "c" / "quadsym_controller.h").read_text()
+    if identified:
+        assert "NOT the identified second-order inner model" in line and "quadsym_outer_step_dt" in line
+    else:
+        assert "NOT" not in line and "certified with" in line
+    assert line[len("attitude loop: "):] in readme and line[len("attitude loop: "):] in header

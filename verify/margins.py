@@ -77,9 +77,15 @@ def outer_axis_poles(gravity, p, i, d, tau=0.0, gain=1.0):
     return np.asarray(ct.poles(ct.feedback(pid * plant, 1)))
 
 
-def _bisect(predicate, low, high, iterations=60):
-    """Largest x in [low, high] with predicate(x) true, given predicate(low) true and predicate(high) false."""
+def _bisect(predicate, low, high, iterations=60, rtol=1e-11):
+    """Largest x in [low, high] with predicate(x) true, given predicate(low) true and predicate(high) false.
+
+    Stops after ``iterations`` halvings or once the bracket is within ``rtol`` of its size (relative);
+    each predicate may cost a discretisation, and 60 halvings resolve far below what is reported.
+    """
     for _ in range(iterations):
+        if high - low <= rtol * max(abs(low), abs(high)):
+            break
         mid = 0.5 * (low + high)
         if predicate(mid):
             low = mid

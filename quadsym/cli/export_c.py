@@ -33,12 +33,13 @@ def _run(args):
     target, here = Path(args.out).resolve(), Path.cwd().resolve()
     if target == here or target in here.parents:  # export_c removes DIR before renaming the export into place
         raise ParameterError("--out", args.out, "a directory that does not contain the current directory")
-    from quadsym.export.c_export import export_c
+    from quadsym.export.c_export import attitude_loop_statement, export_c
 
     files = export_c(design, args.out, law=args.law, precision=args.precision, force=args.force, rate=rate,
                      prefix=args.prefix)
     for path in files:
         print(path)
+    print(attitude_loop_statement(design))  # which attitude loop the C carries (the design's [inner] or not)
     return 0
 
 

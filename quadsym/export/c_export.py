@@ -199,6 +199,32 @@ def _layout_doc(layout):
     return ", ".join(out)
 
 
+def attitude_loop_statement(design):
+    """Which attitude loop the exported C carries, and what that means for a design with its own inner model.
+
+    The C always holds quadsym's builtin attitude PID (41) and mixer (``quadsym_inner_step``);
+    a design certified through an identified ``[inner]`` model was certified with the vehicle's
+    own attitude loop, so its outer law is what to fly (``quadsym_outer_step_dt`` alone, its attitude
+    and thrust setpoint to the firmware's loop).
+
+    Parameters
+    ----------
+    design : Design
+        The exported design.
+
+    Returns
+    -------
+    str
+        One line (no newline).
+    """
+    if design.inner.builtin:
+        return ("attitude loop: quadsym's own attitude PID (41) and mixer (quadsym_inner_step), the loop the design "
+                "was certified with")
+    return ("attitude loop: the C carries quadsym's builtin attitude PID (41) and mixer (quadsym_inner_step), NOT the "
+            f"identified {design.inner.kind} inner model the design was certified through; fly the outer law only "
+            "(quadsym_outer_step_dt, its attitude and thrust setpoint to the vehicle's own attitude loop)")
+
+
 def render_sources(cfg, precision, sizes, footprint="Not measured (the export was written without its build check)."):
     """The hand-written files, filled in for ``cfg`` (``footprint``: the README's code-size section)."""
     from quadsym.common.version import __version__
@@ -227,7 +253,7 @@ def render_sources(cfg, precision, sizes, footprint="Not measured (the export wa
         "att_i_index": index["att_i"], "att_limit_index": index["att_limit"],
         "rules_c": rules_c().replace("1.5707963267948966", "1.5707963267948966" + ("F" if precision == "float" else "")),
         "rules_doc": rules_text(), "footprint": footprint,
-        "period": n(1.0 / cfg.rate), "version": __version__,
+        "period": n(1.0 / cfg.rate), "version": __version__, "attitude_loop": attitude_loop_statement(cfg.design),
         "tilt": f"{outer[outer_index['tilt']]:.4g}", "thrust_min": f"{outer[outer_index['thrust_min']]:.4g}",
         "thrust_max": f"{outer[outer_index['thrust_max']]:.4g}", "att_limit": f"{inner[index['att_limit']]:g}",
         "precision_note": ("Single precision: `float` storage and single-precision libm calls (`sinf`, `atan2f`, "
