@@ -18,7 +18,7 @@ from quadsym.design.gains import design_gains, designed_roots
 from .claims import Claim
 from .roots import check_roots
 
-__all__ = ["Certificate", "certify", "write_certificate", "TILT_SCENARIOS", "CERTIFICATE_FILES"]
+__all__ = ["Certificate", "certify", "write_certificate", "interval_line", "TILT_SCENARIOS", "CERTIFICATE_FILES"]
 
 #: Files :func:`write_certificate` writes.
 CERTIFICATE_FILES = ("certificate.md", "certificate.json", "poles.png", "lyapunov.png", "step.png", "bode.png",
@@ -48,7 +48,9 @@ class Certificate:
         axis ``gain_margin_db`` (dB), ``gain_reduction_margin_db`` (dB),
         ``phase_margin_deg`` (deg), ``delay_margin_s`` (s), ``crossover_rad_s``
         and ``phase_crossover_rad_s`` (rad/s) of the continuous loop
-        (``quadsym.linear.loops``), and ``loop``, what its plant is.
+        (``quadsym.linear.loops``), ``stable``, ``unstable_poles`` and ``reason`` (an unstable loop's
+        margins are nan, null in JSON, with the reason ``"unstable (N right-half-plane poles)"``), and
+        ``loop``, what its plant is.
     details : dict, optional
         Pole reports, the error-dynamics check, the flight's Lyapunov
         summary and tilts (plain JSON).
@@ -56,6 +58,10 @@ class Certificate:
         Objects the figures are drawn from (pole reports, gains, flight, loops).
     inner : str, optional
         The inner model the claims use (:meth:`quadsym.design.inner.InnerModel.describe`).
+    interval : dict, optional
+        The certificate over the inner model's interval (``quadsym.verify.interval``): the models
+        certified and the worst model per claim; or ``{"point_estimate": True, "reason": ...}`` for a
+        design with an interval certified at its point estimate only. None: the design has no interval.
     """
 
     design_name: str
@@ -66,6 +72,12 @@ class Certificate:
     details: dict = field(default_factory=dict)
     figures: dict = field(default_factory=dict, repr=False)
     inner: str = "builtin"
+    interval: dict = None
+
+    @property
+    def point_estimate(self):
+        """True if the claims hold for the point estimate only (no interval, or ``--point-estimate``)."""
+        return self.interval is None or bool(self.interval.get("point_estimate"))
 
     @property
     def passed(self):
@@ -79,7 +91,8 @@ class Certificate:
         -------
         dict
             ``design``, ``passed``, ``rate_hz`` (Hz), ``attitude_lag_s`` (s),
-            ``inner``, ``claims``, ``margins``, ``details``; non-finite floats are None.
+            ``inner``, ``point_estimate`` (bool), ``interval`` (the models and the worst model per
+            claim, or None), ``claims``, ``margins``, ``details``; non-finite floats are None.
         """
         return _finite({
             "design": self.design_name,
@@ -87,6 +100,8 @@ class Certificate:
             "rate_hz": self.rate,
             "attitude_lag_s": self.attitude_lag,
             "inner": self.inner,
+            "point_estimate": self.point_estimate,
+            "interval": self.interval,
             "claims": [c.to_dict() for c in self.claims],
             "margins": self.margins,
             "details": self.details,
@@ -263,9 +278,11 @@ def certify(design, rate=100.0, attitude_lag=0.0, gains=None, fly=True, on_claim
 
     loops = {axis: loop_transfer(design, axis) for axis in gains.axes}
     axis_margins = {axis: {**lt.margins().to_dict(), "loop": lt.source} for axis, lt in loops.items()}
-    smallest = min(m["delay_margin_s"] for m in axis_margins.values())
-    claims.append(_claim(f"loop delay margin covers the zero-order hold at {rate:g} Hz, T/2 "
-                         "(smallest over axes, s)", smallest, 0.5 / rate, ">="))
+    # an unstable loop has no delay margin: the claim needs every axis' loop stable first (value nan: fails)
+    stable = all(m["stable"] for m in axis_margins.values())
+    smallest = min(m["delay_margin_s"] for m in axis_margins.values()) if stable else math.nan
+    claims.append(_claim(f"loops stable and their delay margin covers the zero-order hold at {rate:g} Hz, T/2 "
+                         "(smallest over axes, s; none if a loop is unstable)", smallest, 0.5 / rate, ">="))
 
     details = {"full_loop": full.to_dict(), "sampled_loop": sampled.to_dict(), "error_dynamics_check": lyap}
     figures = {"full": full, "sampled": sampled, "gains": gains, "loops": loops}
@@ -344,10 +361,23 @@ def _markdown(cert):
         "",
         f"**Overall: {'PASS' if cert.passed else 'FAIL'}**",
         "",
+        interval_line(cert),
+        "",
         *table(["claim", "value", "bound", "result"],
                [(c.name, f"{c.value:.4g}", f"{c.relation} {c.bound:.4g}", "pass" if c.passed else "**FAIL**")
                 for c in cert.claims]),
     ]
+    if cert.interval and not cert.point_estimate:
+        worst = cert.interval["worst"]
+        lines += ["", "## Over the identified interval: the worst model per claim", ""]
+        lines += table(["claim", "worst model", "value", "fails at"],
+                       [(w["claim"], w["model"], f"{w['value']:.4g}", ", ".join(w["failed_at"]) or "-")
+                        for w in worst])
+        lines += ["", "Models:", ""]
+        lines += table(["model", "parameters (point estimate elsewhere)", "certificate"],
+                       [(m["label"], "; ".join(f"{c}.{k} = {v:.4g}" for c, kv in m["values"].items()
+                                              for k, v in kv.items()) or "point estimate",
+                         "PASS" if m["passed"] else "FAIL") for m in cert.interval["models"]])
     lines += [
         "",
         "## How far the guarantee survives a real inner loop",
@@ -392,11 +422,16 @@ def _markdown(cert):
               "motors and mixer); continuous, delays exact (`quadsym.linear.loops.loop_transfer`). The gain "
               "reduction margin is how far the gain may fall before the low-frequency, conditionally stable "
               "crossing reaches -1.", ""]
+    def margin(a, key, fmt):  # an unstable loop has none (the reason in the row)
+        return fmt.format(a[key]) if a.get("stable", True) else "none"
+
     lines += table(["axis", "gain margin (dB)", "gain reduction margin (dB)", "phase margin (deg)",
                     "delay margin (s)", "crossover (rad/s)", "loop"],
-                   [(axis, f"{a['gain_margin_db']:.2f}", f"{a['gain_reduction_margin_db']:.2f}",
-                     f"{a['phase_margin_deg']:.1f}", f"{a['delay_margin_s']:.4f}", f"{a['crossover_rad_s']:.3f}",
-                     a["loop"]) for axis, a in m["axes"].items()])
+                   [(axis, margin(a, "gain_margin_db", "{:.2f}"), margin(a, "gain_reduction_margin_db", "{:.2f}"),
+                     margin(a, "phase_margin_deg", "{:.1f}"), margin(a, "delay_margin_s", "{:.4f}"),
+                     f"{a['crossover_rad_s']:.3f}",
+                     a["loop"] + ("" if a.get("stable", True) else f" ({a['reason']}: no margins)"))
+                    for axis, a in m["axes"].items()])
     lines += ["", "![Bode plot](bode.png)", "", "![Nyquist plot](nyquist.png)", ""]
     lines += ["", "## Poles of the complete loop (continuous), designed ones identified", ""]
     lines += table(["axis", "designed", "found", "deviation"],
@@ -408,6 +443,29 @@ def _markdown(cert):
         f"{o['pole'][0]:.2f}{o['pole'][1]:+.2f}j (zeta {o['zeta']:.2f})" for o in full["others"]), "",
         "![poles](poles.png)", "", "![Lyapunov function](lyapunov.png)", "", "![error step response](step.png)", ""]
     return "\n".join(lines)
+
+
+def interval_line(cert):
+    """One line: over which models the claims hold (the interval's, or the point estimate only).
+
+    Parameters
+    ----------
+    cert : Certificate
+        The certificate.
+
+    Returns
+    -------
+    str
+        E.g. ``"certified over the identified interval: 17 models (nominal, 8 corners, 8 Latin-hypercube
+        samples); every claim at its worst model"`` or ``"point estimate only: ..."``.
+    """
+    iv = cert.interval
+    if iv is None:
+        return "point estimate only: the design's inner model has no interval"
+    if iv.get("point_estimate"):
+        return f"point estimate only: {iv['reason']}"
+    return (f"certified over the identified interval: {len(iv['models'])} models (nominal, {iv['corners']} corners, "
+            f"{iv['samples']} Latin-hypercube samples); every claim at its worst model")
 
 
 def write_certificate(cert, out, force=False):
