@@ -233,7 +233,9 @@ ERRATA = (
             "X/X_d = (gP s + gI)/(s^3 + gD s^2 + gP s + gI) and overshoots a step by 36.5 % (x; 36.9 % y), not "
             "'about 30 %' (29.4 % is the loop with D on the error, (gD s^2 + gP s + gI)/(...), which is not how "
             "it is flown); on the 2.83 m step: 1.04 m linear (perfect attitude), 0.98 m linear with the attitude "
-            "PID, 1.004 m simulated. The pi/6 tilt limit does not act on that step: the attitude flown for the "
+            "PID, 1.004 m simulated (`python -m quadsym.experiments.section8 --only fig12`: 1.004 m, against 0.059 m "
+            "for the derived PID and 0.060 m for backstepping; along quadsym's cubic segments, where the reference "
+            "does not jump, the printed and derived PID are one law and overshoot 0.010 m alike). The pi/6 tilt limit does not act on that step: the attitude flown for the "
             "PID's acceleration (atan2(a, g), quadsym.laws.equations.pid_flown_attitude) is 0.508 rad at the step"
         ),
         why=(
@@ -254,8 +256,11 @@ ERRATA = (
                "tests/test_errata_more.py::test_printed_pid_step_overshoot_is_36_5_percent",
                "tests/test_errata_more.py::test_printed_pid_step_as_flown",
                "tests/test_errata_more.py::test_derived_pid_overshoot_depends_on_lambda",
-               "tests/test_errata_more.py::test_derived_step_overshoot_grows_with_lambda"),
-        where="quadsym/sim/closed_loop.py (reference_jumps); derivations/step_response.py",
+               "tests/test_errata_more.py::test_derived_step_overshoot_grows_with_lambda",
+               "tests/test_errata_section8.py::test_fig12_figures_are_the_commands_output",
+               "tests/test_errata_section8.py::test_fig12_step_and_segment_tables_agree_with_the_text"),
+        where=("quadsym/sim/closed_loop.py (reference_jumps); derivations/step_response.py; "
+               "quadsym/experiments/section8.py (flies the printed PID on the paper's step)"),
     ),
     Erratum(
         equations="(17), (18)",
@@ -374,6 +379,81 @@ ERRATA = (
         tests=("tests/test_errata_more.py::test_table_1_pid_figure8_entry_has_an_extra_digit",
                "tests/test_errata_more.py::test_err_percent_depends_on_the_origin"),
         where="quadsym/sim/metrics.py (aggregation stated); quadsym/experiments/section8.py: PAPER (keeps the printed 2.33357)",
+    ),
+    Erratum(
+        equations="(45) with (20)",
+        printed=(
+            "Delta Omega_net = m w_d_dot / (8 t Omega_h) (45), 'the outcome of desired vertical speed', fed with "
+            "w_d_dot = mu_d/m - g cos(phi_d) cos(theta_d) (20), which the inner loop tracks (Theorem 1); Sec. 6: "
+            "tracking (20) 'guarantees mu_d in (19) is the same as mu_d in (40)'"
+        ),
+        corrected=(
+            "(45) is the first-order expansion of (40) at hover (d mu / d dO_net = 8 t Omega_h, m g = 4 t Omega_h^2 "
+            "by the corrected (44)): it makes mu = m g + m w_d_dot, which is mu_d only for the w_d_dot of (25), "
+            "mu_d/m - g. Fed with (20) it gives mu = mu_d + m g (1 - cos phi_d cos theta_d). The increment "
+            "consistent with (20) is dO_net = (mu_d - m g)/(8 t Omega_h) = m (w_d_dot - g (1 - cos phi_d cos "
+            "theta_d))/(8 t Omega_h); with (25), as the PID of Sec. 4 uses it, the printed (45) is right"
+        ),
+        why=(
+            "(20) already counts gravity's projection at the tilt, (45) linearises the thrust about m g, the "
+            "untilted hover: the two count cos(phi) cos(theta) differently. The excess is second order in the tilt "
+            "while the expansion's own remainder 4 t dO_net^2 is fourth order: 0.25 m g at Assumption 3's pi/6 on "
+            "both axes (with f_z,d = m g, to first order, the vehicle climbs at 1.8 m/s^2 where it should hold), 0.045 m g "
+            "at a 0.3 rad pitch. A central-difference Jacobian of (39)-(40) confirms 8 t Omega_h; the exact (40) "
+            "at the rotor speeds of (43) with (45) shows the excess, and that (25) or the corrected increment "
+            "leave only the remainder."
+        ),
+        tests=("tests/test_errata_paper.py::test_45_is_the_hover_jacobian_of_the_thrust",
+               "tests/test_errata_paper.py::test_45_with_20_misses_the_thrust_at_a_tilt"),
+        where=(
+            "derivations/collective.py (quadsym uses (45) only in the optional linear mixer, quadsym/sim/closed_loop.py "
+            "mixer='linear': the PID feeds it mu/m - g (25), right; the backstepping law feeds it (20), "
+            "quadsym/laws/backstepping.py, and inherits the excess; the default exact mixer takes mu_d itself)"
+        ),
+    ),
+    Erratum(
+        equations="(26)-(28), (25)",
+        printed=(
+            "theta_d = f_x,d/(m g), phi_d = -f_y,d/(m g), mu_d = m g (28), 'guaranteed by equating f_z,d to m g', "
+            "so that by (25) w_d_dot 'becomes zero' (Sec. 7.3 again: the 'time rate of vertical speed command is "
+            "set to zero')"
+        ),
+        corrected=(
+            "mu_d = f_z,d (24) with f_z,d the z row of (11): mu_d = m (g + xi_dd,z + g (P e_z + D e_dot_z + "
+            "I int e_z dt)), the gains of (29) on z (quadsym flies it tilt-compensated, divided by cos(phi_d) "
+            "cos(theta_d)). (28) leaves the altitude without feedback; the paper's flights held it with the "
+            "AR.Drone's own altitude hold (Sec. 7.1), which is not part of the derived law"
+        ),
+        why=(
+            "Closing m z_ddot = mu - m g + F at hover on each thrust law taken from the code: with (28) mu_d does "
+            "not depend on (int e_z, e_z, e_dot_z), the characteristic polynomial is s^3 (every pole at 0) and a "
+            "constant force F moves z by F t^2/(2 m) without bound (10 % more mass than designed: 4.0 m down in "
+            "3 s); with (24) it is s^3 + g D s^2 + g P s + g I = (s + lam)(s^2 + 2 zeta wn s + wn^2) by (15) and "
+            "(29), the designed poles, and z returns to z_d under F."
+        ),
+        tests=("tests/test_errata_paper.py::test_printed_26_28_have_no_altitude_feedback",
+               "tests/test_errata_paper.py::test_quadsym_altitude_keeps_the_designed_poles",
+               "tests/test_errata_paper.py::test_altitude_with_a_mass_error_simulated"),
+        where=(
+            "quadsym/laws/equations.py: pid_attitude (altitude='pid' is flown; 'paper' is (28), kept for "
+            "comparison); derivations/altitude.py"
+        ),
+    ),
+    Erratum(
+        equations="Sec. 7.3 (citation of (37), (38))",
+        printed="'if the proposed control algorithms in Section 4 used, functions (36), (37) used'",
+        corrected=(
+            "functions (37), (38) used: the body-frame PID, theta_d (37) and phi_d (38). (36) is the gain "
+            "assumption K_i = c3 I, and (37) alone gives no roll command"
+        ),
+        why=(
+            "Of the equations of Sec. 4 only (37) and (38) have an attitude command on their left-hand side, and "
+            "Sec. 4 itself twice calls them 'the final PID gains in equations (37) and (38)'. (The law is derived "
+            "in the Earth-frame form (29)-(30); quadsym flies the yaw-rotated (22)-(23), erratum (31), (37), (38).)"
+        ),
+        tests=("tests/test_errata_paper.py::test_sec73_cites_a_gain_assumption_as_the_pid",
+               "tests/test_errata_paper.py::test_sec73_citation_in_the_paper_text"),
+        where="derivations/citations.py; derivations/paper.py: EQUATIONS_SEC4, SEC73_PID_CITATION_PRINTED",
     ),
 )
 

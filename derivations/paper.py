@@ -19,6 +19,8 @@ __all__ = [
     "lyapunov_derivative_printed",
     "IDENTIFIED_SEC8",
     "TABLE_1_PRINTED",
+    "EQUATIONS_SEC4",
+    "SEC73_PID_CITATION_PRINTED",
 ]
 
 
@@ -190,3 +192,17 @@ TABLE_1_PRINTED = {
     ("circle", "backstepping"): "1.8655",
     ("circle", "pid"): "1.8654",
 }
+
+#: What the equations around the PID define, as printed (Sec. 4): (34)-(36) are the gain assumptions,
+#: (37)-(38) the body-frame PID, "the final PID gains in equations (37) and (38)" (Sec. 4, twice).
+EQUATIONS_SEC4 = {
+    "(34)": "lambda = c1 I",
+    "(35)": "K_r = c2 I",
+    "(36)": "K_i = c3 I",
+    "(37)": "theta_d = x_Bdd/g + (c2 c1 + c3)/(m g) e_Bx + (m c1 + c2)/(m g) e_Bx_dot + c1 c3/(m g) int e_Bx dt",
+    "(38)": "phi_d = -(y_Bdd/g + (c2 c1 + c3)/(m g) e_By + (m c1 + c2)/(m g) e_By_dot + c1 c3/(m g) int e_By dt)",
+}
+
+#: Sec. 7.3: "if the proposed control algorithms in Section 4 used, functions (36), (37) used": the
+#: equations it cites as the Section-4 law, as printed.
+SEC73_PID_CITATION_PRINTED = ("(36)", "(37)")
