@@ -82,3 +82,15 @@ def test_only_rejects_an_unknown_part(capsys, tmp_path):
     assert not (tmp_path / "out").exists()
     with pytest.raises(ValueError, match="only"):
         section8.run_experiments(preset("ardrone2"), only="fig14")
+
+
+def test_a_partial_run_does_not_overwrite_the_comparison(capsys, tmp_path):
+    """`--only` writes experiments.json/md with its part alone: never over a full run's without --force."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "experiments.md").write_text("a full run\n")
+    assert section8.main(["--only", "fig12", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "experiments.md" in err[0] and "--force" in err[0]
+    assert sorted(p.name for p in out.iterdir()) == ["experiments.md"]
+    assert (out / "experiments.md").read_text() == "a full run\n"

@@ -256,6 +256,7 @@ def main(argv=None):
     code (0, or 2 on bad input)."""
     from quadsym.design.options import DesignParser
     from quadsym.common.errors import QuadsymError
+    from quadsym.common.files import check_out
 
     parser = DesignParser(prog="python -m quadsym.experiments.section8", description=__doc__.splitlines()[0])
     parser.add_argument("--out", metavar="DIR", default="out/paper")
@@ -265,6 +266,7 @@ def main(argv=None):
     if design is None:
         return 2
     try:
+        check_out(args.out, ("experiments.json", "experiments.md"), args.force)  # before any flight
         rows = run_experiments(design, args.out, args.force, only=args.only)
     except QuadsymError as exc:
         return parser.fail(exc)
