@@ -13,6 +13,8 @@ m z_ddot = mu - m g + F (F a constant force: a mass error, a gust), for a consta
 set-point: the state (int e_z, e_z, e_z_dot) obeys x_dot = A x + b F.
 """
 
+from functools import lru_cache
+
 import sympy as sp
 
 from quadsym.laws.backend import sympy_ops
@@ -60,6 +62,7 @@ def altitude_thrust(altitude):
     return sp.expand(mu_d)
 
 
+@lru_cache(maxsize=None)
 def altitude_loop(altitude):
     """The closed altitude loop at hover for a thrust law, its poles and its answer to a constant force.
 
@@ -74,7 +77,8 @@ def altitude_loop(altitude):
         ``A``, ``b``: x_dot = A x + b F for x = (sigma_z, e_z, e_z_dot) (e_z = z_d - z, z_d constant, so
         e_z_ddot = -(mu - m g + F)/m); ``gradient``: d mu_d / d (sigma, e, e_dot); ``charpoly``: det(s I - A);
         ``error``: e_z(t) from rest under the constant force F (from exp(A t)); ``steady_state``: the
-        equilibrium x under F (None when A is singular: no equilibrium, the altitude is not held); ``symbols``.
+        equilibrium x under F (None when A is singular: no equilibrium, the altitude is not held); ``symbols``
+        (cached per law: do not modify).
     """
     s = altitude_symbols()
     mu = altitude_thrust(altitude)

@@ -15,6 +15,8 @@ The linearisation consistent with (20) is dO_net = (mu_d - m g) / (8 t Omega_h)
 = m (w_d_dot - g (1 - cos phi_d cos theta_d)) / (8 t Omega_h).
 """
 
+from functools import lru_cache
+
 import sympy as sp
 
 from quadsym.laws import rotors
@@ -47,6 +49,7 @@ def _thrust_of_increment(d_net, s):
     return mu
 
 
+@lru_cache(maxsize=None)
 def collective_thrust():
     """Thrust the rotors give for (45) fed with (20), to first order in the rotor-speed increment.
 
@@ -59,7 +62,7 @@ def collective_thrust():
         m g + jacobian * increment, with m g = 4 t Omega_h^2; ``excess``: thrust - mu_d, simplified
         (m g (1 - cos phi_d cos theta_d)); ``corrected_increment``: the dO_net whose first-order thrust
         is mu_d, in terms of ``w``, the w_d_dot of (20), with t eliminated by (44):
-        Omega_h (w - g (1 - cos phi_d cos theta_d)) / (2 g); ``w``; ``symbols``.
+        Omega_h (w - g (1 - cos phi_d cos theta_d)) / (2 g); ``w``; ``symbols`` (cached: do not modify).
     """
     s = collective_symbols()
     eps = s["eps"]
