@@ -2,7 +2,10 @@
 
 The flights are split into batches, each a task (``quadsym.campaign.flights.fly_batch``)
 that returns records of scalars only: memory grows with the number of flights by
-one small record each, never by a trajectory. The records are put in flight
+one small record each, never by a trajectory, and is estimated before any flight
+(:data:`RECORD_BYTES` per flight against :data:`MEMORY_BUDGET_MB`, which
+``QUADSYM_CAMPAIGN_MEMORY_MB`` overrides). The batches are made as they are
+submitted, never all at once. The records are put in flight
 order, so the result depends on the spec alone, not on who flew what: flight
 ``k`` draws from ``SeedSequence(seed, spawn_key=(k,))``. The worst flights are
 re-flown afterwards, by their index, to keep their paths.
@@ -11,9 +14,12 @@ re-flown afterwards, by their index, to keep their paths.
 - ``workers > 1``: a ``concurrent.futures.ProcessPoolExecutor`` with the
   ``spawn`` start method (safe with CasADi and threads; each worker imports
   quadsym and loads the compiled loop once, from the disk cache the parent
-  filled first).
-- ``scheduler = "tcp://HOST:PORT"``: the same tasks on a Dask distributed
-  cluster (``distributed.Client``); its workers need quadsym installed.
+  filled first); at most the cores this process may run on
+  (``os.sched_getaffinity``) and the flights. A killed worker's batches are
+  flown again on a fresh pool (``quadsym.campaign.workers``).
+- ``scheduler = "tcp://HOST:PORT"`` (or ``tls://`` with certificates): the same tasks
+  on a Dask distributed cluster (``quadsym.campaign.cluster``); its workers need
+  quadsym installed.
 
 Bit-identical records need the same compiled loop everywhere: workers on
 other machines must compile it with the same compiler and flags (or fall back
@@ -21,6 +27,7 @@ to CasADi's virtual machine, whose numbers may differ in the last bits).
 """
 
 import math
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -28,7 +35,16 @@ import numpy as np
 
 from quadsym.common.errors import ParameterError
 
-__all__ = ["CampaignResult", "run_campaign", "summarise", "worst_flights"]
+__all__ = ["CampaignResult", "RECORD_BYTES", "MEMORY_BUDGET_MB", "usable_cores", "check_memory", "run_campaign",
+           "summarise", "worst_flights"]
+
+#: Memory one flight takes while its campaign is flown, summarised and written (bytes): its record
+#: (a dict of 36 scalars: 1.6 KiB), its share of the summary, of ``CampaignResult.table()`` and of the
+#: pandas table written; measured with ``tracemalloc`` over 20000 records: 4.4 KiB at the peak, rounded up.
+RECORD_BYTES = 5120
+#: Memory the records of one campaign may take (MiB): 2048 MiB is 419430 flights.
+#: ``QUADSYM_CAMPAIGN_MEMORY_MB`` overrides it.
+MEMORY_BUDGET_MB = 2048
 
 
 @dataclass
@@ -49,6 +65,8 @@ class CampaignResult:
         Time the flights took (s), re-flights excluded.
     workers : int
         Processes (or Dask workers) that flew them.
+    workers_requested : int
+        Processes asked for (``workers`` is at most the usable cores and the flights).
     """
 
     spec: object
@@ -57,6 +75,7 @@ class CampaignResult:
     worst: dict = field(default_factory=dict)
     wall_time_s: float = 0.0
     workers: int = 1
+    workers_requested: int = 1
 
     def table(self):
         """The records as columns: name -> NumPy array (no pandas needed).
@@ -71,9 +90,56 @@ class CampaignResult:
 
 
 def _batches(n, parts):
-    """Flight indices in ``parts`` or more contiguous batches, at most 64 flights each."""
+    """Flight indices in ``parts`` or more contiguous batches, at most 64 flights each; made one by one."""
     size = max(1, min(64, math.ceil(n / max(1, parts))))
-    return [list(range(start, min(n, start + size))) for start in range(0, n, size)]
+    return (list(range(start, min(n, start + size))) for start in range(0, n, size))
+
+
+def usable_cores():
+    """The cores this process may run on (``os.sched_getaffinity``; ``os.cpu_count`` where there is none).
+
+    Returns
+    -------
+    int
+        At least 1.
+    """
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def memory_budget_mb():
+    """The records' memory budget (MiB): ``QUADSYM_CAMPAIGN_MEMORY_MB``, or :data:`MEMORY_BUDGET_MB`."""
+    text = os.environ.get("QUADSYM_CAMPAIGN_MEMORY_MB")
+    if text is None:
+        return MEMORY_BUDGET_MB
+    if not text.isascii() or not text.isdigit() or not 1 <= int(text) <= 1 << 30:
+        raise ParameterError("QUADSYM_CAMPAIGN_MEMORY_MB", text, "a whole number of MiB from 1 to 2^30")
+    return int(text)
+
+
+def check_memory(flights, parameter="flights"):
+    """Refuse a campaign whose records would not fit the memory budget, before anything is flown.
+
+    Parameters
+    ----------
+    flights : int
+        The campaign's flights.
+    parameter : str
+        The name the error gives them (``--flights`` from the CLI).
+
+    Raises
+    ------
+    ParameterError
+        ``flights * RECORD_BYTES`` over :func:`memory_budget_mb`.
+    """
+    budget = memory_budget_mb()
+    most = budget * (1 << 20) // RECORD_BYTES
+    if flights > most:
+        raise ParameterError(parameter, flights, f"at most {most} flights (their records take about "
+                                                 f"{RECORD_BYTES} bytes each, the budget is {budget} MiB: "
+                                                 f"QUADSYM_CAMPAIGN_MEMORY_MB)")
 
 
 def _warm_up(spec):
@@ -91,44 +157,6 @@ def _serial(spec, progress):
         records.append(fly_flight(spec, k))
         progress(1)
     return records
-
-
-def _processes(spec, workers, progress):
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    from quadsym.campaign.flights import fly_batch
-
-    records = []
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        futures = [pool.submit(fly_batch, spec, batch) for batch in _batches(spec.flights, 4 * workers)]
-        for future in as_completed(futures):
-            done = future.result()
-            records.extend(done)
-            progress(len(done))
-    return records
-
-
-def _dask(spec, scheduler, progress):
-    try:
-        from distributed import Client
-    except ImportError:
-        raise ParameterError("scheduler", scheduler, "used with dask[distributed] installed "
-                                                     "(pip install 'quadsym[campaign]')") from None
-
-    from quadsym.campaign.flights import fly_batch
-
-    records = []
-    with Client(scheduler, set_as_default=False) as client:
-        workers = max(1, len(client.scheduler_info().get("workers", {})))
-        futures = [client.submit(fly_batch, spec, batch, pure=False)
-                   for batch in _batches(spec.flights, 4 * workers)]
-        for future in futures:  # in order: the progress lags the fastest worker by a batch at most
-            done = future.result()
-            records.extend(done)
-            progress(len(done))
-    return records, workers
 
 
 def worst_flights(records, count):
@@ -196,7 +224,8 @@ def summarise(spec, records, confidence=0.95):
     }
 
 
-def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5):
+def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5, security=None,
+                 connect_timeout=None, worker_timeout=None):
     """Fly every flight of ``spec`` and summarise them.
 
     Parameters
@@ -204,18 +233,37 @@ def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5):
     spec : CampaignSpec
         The campaign.
     workers : int
-        Local processes (>= 1); ignored with ``scheduler``.
+        Local processes (>= 1), at most the usable cores (:func:`usable_cores`) and the flights;
+        ignored with ``scheduler``.
     scheduler : str, optional
-        Address of a Dask distributed scheduler (``tcp://HOST:PORT``) to fly the flights on.
+        Address of a Dask distributed scheduler (``tcp://HOST:PORT``, or ``tls://HOST:PORT``)
+        to fly the flights on (``quadsym.campaign.cluster``).
     progress : callable, optional
         ``progress(n)`` after every ``n`` flights done (a progress bar's ``update``).
     keep_worst : int
         How many of the worst flights to re-fly and keep whole (>= 0).
+    security : str, os.PathLike or distributed.security.Security, optional
+        With a ``tls://`` scheduler: its certificates (a TOML file of ``ca_file``, ``cert``,
+        ``key``); None: Dask's configuration (``DASK_DISTRIBUTED__COMM__TLS__*``).
+    connect_timeout : float, optional
+        Seconds to reach the scheduler and hear its handshake (s); default
+        ``quadsym.campaign.cluster.CONNECT_TIMEOUT``.
+    worker_timeout : float, optional
+        Seconds the cluster may have no worker before the campaign fails (s); default
+        ``quadsym.campaign.cluster.WORKER_TIMEOUT``.
 
     Returns
     -------
     CampaignResult
         Records in flight order, the summary and the worst flights.
+
+    Raises
+    ------
+    ParameterError
+        Bad arguments, or more flights than the memory budget holds (:func:`check_memory`).
+    quadsym.campaign.workers.CampaignFailure
+        A local batch killed its worker more than ``MAX_RETRIES`` times again, or the Dask
+        cluster did not answer, was lost or had no worker left (an ``OSError``).
     """
     from numbers import Integral
 
@@ -225,20 +273,32 @@ def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5):
         raise ParameterError("workers", workers, "an integer >= 1")
     if isinstance(keep_worst, bool) or not isinstance(keep_worst, Integral) or keep_worst < 0:
         raise ParameterError("keep_worst", keep_worst, "an integer >= 0")
-    if scheduler is not None and (not isinstance(scheduler, str) or "://" not in scheduler):
-        raise ParameterError("scheduler", scheduler, "an address such as tcp://127.0.0.1:8786")
+    check_memory(spec.flights)
     progress = progress or (lambda n: None)
-    start = time.perf_counter()
+    requested = int(workers)
     if scheduler is not None:
-        records, workers = _dask(spec, scheduler, progress)
-    elif workers > 1 and spec.flights > 1:
-        _warm_up(spec)
-        records = _processes(spec, min(workers, spec.flights), progress)
+        from quadsym.campaign.cluster import CONNECT_TIMEOUT, WORKER_TIMEOUT, check_scheduler, fly_on_cluster
+        from quadsym.common.checks import positive
+
+        check_scheduler(scheduler, security)
+        connect_timeout = positive("connect_timeout", CONNECT_TIMEOUT if connect_timeout is None else connect_timeout,
+                                   "s")
+        worker_timeout = positive("worker_timeout", WORKER_TIMEOUT if worker_timeout is None else worker_timeout, "s")
+        start = time.perf_counter()
+        records, workers = fly_on_cluster(spec, lambda parts: _batches(spec.flights, parts), scheduler, progress,
+                                          security, connect_timeout, worker_timeout)
     else:
-        records = _serial(spec, progress)
-        workers = 1
+        workers = min(requested, usable_cores(), spec.flights)
+        start = time.perf_counter()
+        if workers > 1:
+            from quadsym.campaign.workers import fly_processes
+
+            _warm_up(spec)
+            records = fly_processes(spec, _batches(spec.flights, 4 * workers), workers, progress)
+        else:
+            records = _serial(spec, progress)
     wall = time.perf_counter() - start
     records.sort(key=lambda r: r["flight"])
     worst = {k: fly_flight(spec, k, keep=True)[1] for k in worst_flights(records, keep_worst)}
     worst = {k: flight for k, flight in worst.items() if flight is not None}  # a diverged flight has no path
-    return CampaignResult(spec, records, summarise(spec, records), worst, wall, workers)
+    return CampaignResult(spec, records, summarise(spec, records), worst, wall, workers, requested)

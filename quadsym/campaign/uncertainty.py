@@ -88,9 +88,15 @@ DEFAULT_UNCERTAINTY = None  # filled below
 
 
 def _number(where, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ParameterError(where, value, "a finite number")
-    return float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an int beyond a double's range
+        raise ParameterError(where, value, "a finite number within a double's range") from None
+    if not math.isfinite(number):
+        raise ParameterError(where, value, "a finite number")
+    return number
 
 
 def _support(dist):
@@ -217,22 +223,18 @@ def load_uncertainty(path):
     Raises
     ------
     ParameterError
-        The file is not valid TOML, or its content is refused (the key named).
+        Not a regular file (a FIFO, a device), over 1 MiB, not valid TOML (or TOML Python
+        cannot parse: ints beyond 4300 digits, arrays nested too deep), or its content is
+        refused (the key named); ``quadsym.common.small_files``.
     OSError
         The file cannot be read.
     """
-    import tomllib
     from pathlib import Path
 
-    path = Path(path)
-    text = path.read_bytes()[: 1 << 20 + 1]
-    if len(text) > 1 << 20:
-        raise ParameterError(f"--uncertainty {path.name}", "a file over 1 MiB", "a small TOML file")
-    try:
-        data = tomllib.loads(text.decode("utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError(f"--uncertainty {path.name}", str(exc), "valid TOML") from None
-    return uncertainty_from_mapping(data, where=f"--uncertainty {path.name}: ")
+    from quadsym.common.small_files import load_small_toml
+
+    where = f"--uncertainty {Path(path).name}"
+    return uncertainty_from_mapping(load_small_toml(path, where), where=f"{where}: ")
 
 
 DEFAULT_UNCERTAINTY = uncertainty_from_mapping({})

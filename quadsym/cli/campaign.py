@@ -1,8 +1,13 @@
 """``quadsym campaign``: fly a scenario thousands of times over an uncertain vehicle and disturbances;
-success rate with its confidence interval, quantiles, worst flights; or re-fly one flight of a campaign."""
+success rate with its confidence interval, quantiles, worst flights; or re-fly one flight of a campaign.
+
+Exit 2 with one line on stderr for bad input, and also when the flights cannot be flown: a local
+batch that killed its worker again after its retries, a ``--scheduler`` that is not a Dask scheduler
+or does not answer within ``--connect-timeout``, a scheduler lost, no Dask worker left for
+``--worker-timeout`` (``quadsym.campaign.workers.CampaignFailure``); nothing is written then.
+"""
 
 import json
-import os
 import sys
 
 from quadsym.common.errors import ParameterError
@@ -26,8 +31,18 @@ def _arguments(parser):
     parser.add_argument("--duration", metavar="S", help="simulated time of each flight (s); default: whole mission")
     parser.add_argument("--uncertainty", metavar="FILE", help="distributions (TOML), see quadsym.campaign.uncertainty")
     parser.add_argument("--seed", type=int, default=0, help="seed of the campaign (flight k: SeedSequence(S).spawn)")
-    parser.add_argument("--workers", type=int, metavar="W", help="local processes (default: every core)")
-    parser.add_argument("--scheduler", metavar="ADDRESS", help="fly on a Dask distributed cluster (tcp://HOST:PORT)")
+    parser.add_argument("--workers", type=int, metavar="W",
+                        help="local processes (default and most: the cores this process may use)")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="fly on a Dask distributed cluster (tcp://HOST:PORT, or tls://HOST:PORT); whoever reaches "
+                             "the scheduler runs code on its workers: docs/dask-security.md")
+    parser.add_argument("--scheduler-security", metavar="FILE",
+                        help="TOML of ca_file, cert, key (PEM paths) for a tls:// scheduler; default: Dask's "
+                             "configuration (DASK_DISTRIBUTED__COMM__TLS__*)")
+    parser.add_argument("--connect-timeout", default="10", metavar="S",
+                        help="seconds to reach the scheduler and hear its Dask handshake (s)")
+    parser.add_argument("--worker-timeout", default="60", metavar="S",
+                        help="seconds the Dask cluster may have no worker before the campaign fails (s)")
     parser.add_argument("--worst", type=int, default=5, metavar="K", help="worst flights re-flown and kept whole")
     parser.add_argument("--tilt-margin", default="0.0872664626", metavar="RAD",
                         help="margin over the tilt limit before a flight fails (rad, default 5 degrees)")
@@ -117,19 +132,35 @@ def _run(args):
         return _replay(args)
     if args.flight is not None:
         raise UsageError("--flight K goes with --replay DIR")
+    from quadsym.campaign.run import check_memory, run_campaign, usable_cores
+
+    if args.flights is not None:
+        check_memory(args.flights, "--flights")  # before the design or the loop is built
     spec = _spec(args)
-    workers = (os.cpu_count() or 1) if args.workers is None else args.workers
+    workers = usable_cores() if args.workers is None else args.workers
     if workers < 1:
         raise ParameterError("--workers", workers, "an integer >= 1")
     if args.worst < 0:
         raise ParameterError("--worst", args.worst, "an integer >= 0")
-    if args.scheduler is not None and "://" not in args.scheduler:
-        raise ParameterError("--scheduler", args.scheduler, "an address such as tcp://127.0.0.1:8786")
+    timeouts = {}
+    if args.scheduler is not None:
+        import logging
+
+        from quadsym.campaign.cluster import check_scheduler
+
+        check_scheduler(args.scheduler, args.scheduler_security)
+        for option in ("--connect-timeout", "--worker-timeout"):
+            value = number(option, getattr(args, option[2:].replace("-", "_")))
+            if not 0 < value <= 86400:
+                raise ParameterError(option, value, "a number of seconds > 0, at most 86400")
+            timeouts[option[2:].replace("-", "_")] = value
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)  # its warnings would break the one-line errors
+    elif args.scheduler_security is not None:
+        raise UsageError("--scheduler-security FILE goes with --scheduler tls://HOST:PORT")
     if args.out is not None:
         from quadsym.campaign.files import CAMPAIGN_FILES
 
         check_out(args.out, CAMPAIGN_FILES, args.force)
-    from quadsym.campaign.run import run_campaign
 
     bar = None
     if not args.json and sys.stderr.isatty():
@@ -141,7 +172,8 @@ def _run(args):
             pass
     try:
         result = run_campaign(spec, workers=workers, scheduler=args.scheduler, keep_worst=args.worst,
-                              progress=bar.update if bar is not None else None)
+                              progress=bar.update if bar is not None else None, security=args.scheduler_security,
+                              **timeouts)
     finally:
         if bar is not None:
             bar.close()
@@ -153,6 +185,7 @@ def _run(args):
     s = result.summary
     sim_seconds = sum(r["sim_time_s"] for r in result.records if r["sim_time_s"] == r["sim_time_s"])  # not NaN
     report = {**s, "wall_time_s": result.wall_time_s, "workers": result.workers,
+              "workers_requested": result.workers_requested,
               "flights_per_s": spec.flights / result.wall_time_s,
               "real_time_factor": sim_seconds / result.wall_time_s, "paths": paths}
     if args.json:
