@@ -44,9 +44,8 @@ def _tls_configured():
     """Whether Dask's configuration (``DASK_DISTRIBUTED__COMM__TLS__*``) names a CA file and a client certificate."""
     import dask
 
-    config = dask.config.get("distributed.comm.tls", {}) or {}
-    client = config.get("client", {}) or {}
-    return bool(config.get("ca-file")) and bool(client.get("cert"))
+    return bool(dask.config.get("distributed.comm.tls.ca-file", None)) and \
+        bool(dask.config.get("distributed.comm.tls.client.cert", None))
 
 
 def check_scheduler(address, security=None):
