@@ -8,7 +8,8 @@ in time (subprocess timeouts; Dask timeouts of a few seconds).
 - Dask: an endpoint that accepts TCP but is not Dask (a web server, a listener that never answers) gives exit
   2 and one line within 30 s; ``inproc://``, ``tls://`` without certificates and malformed addresses one line
   at once; all workers lost, and the scheduler lost, end the campaign in one line instead of hanging; a Dask
-  worker killed on a batch is replaced by its nanny, and the records do not change;
+  worker killed on a batch is replaced by its nanny, and the records do not change; a batch Dask gives up on
+  (its workers died more than ``allowed-failures`` times) is named;
 - TLS: a LocalCluster on 127.0.0.1 with certificates made here (openssl), reached with ``--scheduler-security``
   and with Dask's ``DASK_DISTRIBUTED__COMM__TLS__*`` configuration; a bad security file exits 2 naming the key.
 """
@@ -185,6 +186,20 @@ def test_a_killed_dask_worker_is_replaced_and_the_records_do_not_change(clean, m
         result = run_campaign(SPEC, scheduler=cluster.scheduler_address, keep_worst=0, connect_timeout=10,
                               worker_timeout=30)
     assert marker.exists() and _same(result.records, clean)
+
+
+def test_a_batch_dask_gives_up_on_is_named_in_one_message(monkeypatch):
+    import dask
+
+    from quadsym.campaign.workers import CampaignFailure
+
+    monkeypatch.setenv("QUADSYM_FAULT_KILL_BATCH", str(KILLED))  # every time: the nanny's new worker dies too
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):  # Dask gives up on the first death
+        with _local_cluster(processes=True) as cluster:
+            # the batch that died, or one queued on the same worker: Dask counts a death against both
+            with pytest.raises(CampaignFailure, match=r"Dask gave up on the batch of flights \d+-\d+ \(seed 5\)"):
+                run_campaign(SPEC, scheduler=cluster.scheduler_address, keep_worst=0, connect_timeout=10,
+                             worker_timeout=30)
 
 
 # --- Dask over TLS ------------------------------------------------------------------------------------

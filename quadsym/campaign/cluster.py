@@ -257,7 +257,7 @@ def fly_on_cluster(spec, make_batches, address, progress, security=None, connect
     ------
     CampaignFailure
         No Dask scheduler answers, the scheduler was lost, no worker was left for ``worker_timeout``,
-        or a batch killed ``allowed-failures`` workers.
+        or Dask gave up on a batch whose workers died more than ``allowed-failures`` times.
     """
     import threading
 
@@ -284,7 +284,8 @@ def fly_on_cluster(spec, make_batches, address, progress, security=None, connect
                 return records, max(1, count)
             finished.wait(1.0)
             finished.clear()
-            for future in [f for f in pending if f.done()]:
+            done = [f for f in pending if f.done()]
+            for future in done:
                 batch = pending.pop(future)
                 if future.status == "cancelled" or client.status in ("closing", "closed"):
                     raise CampaignFailure(f"--scheduler {address}: lost the Dask scheduler; {len(records)} of "
@@ -292,9 +293,13 @@ def fly_on_cluster(spec, make_batches, address, progress, security=None, connect
                 try:
                     got = future.result()
                 except KilledWorker:
-                    raise CampaignFailure(f"--scheduler {address}: {describe(batch, spec)} killed every Dask worker "
-                                          f"that tried it (distributed.scheduler.allowed-failures); {len(records)} "
-                                          f"of {spec.flights} flights flown") from None
+                    import dask
+
+                    allowed = dask.config.get("distributed.scheduler.allowed-failures", "?")
+                    raise CampaignFailure(f"--scheduler {address}: Dask gave up on {describe(batch, spec)}: workers "
+                                          f"died while it was on them (more than distributed.scheduler."
+                                          f"allowed-failures = {allowed} times); {len(records)} of {spec.flights} "
+                                          f"flights flown, the campaign was not finished") from None
                 records.extend(got)
                 progress(len(got))
             now = time.monotonic()
@@ -305,7 +310,10 @@ def fly_on_cluster(spec, make_batches, address, progress, security=None, connect
                                           f"{spec.flights} flights flown, the campaign was not finished")
                 continue
             lost_since = None
-            workers = _workers(client)
+            if done:
+                alone_since = None  # a batch came back: some worker is there
+                continue
+            workers = _workers(client)  # asked only when nothing came back for a second
             if workers is not None and workers[0] == 0:
                 alone_since = alone_since or now
                 if now - alone_since > worker_timeout:
