@@ -150,6 +150,15 @@ def _local_cluster(**options):
     return LocalCluster(**{**defaults, **options})
 
 
+def test_a_dask_worker_s_address_is_not_a_scheduler_s():
+    from quadsym.campaign.workers import CampaignFailure
+
+    with _local_cluster() as cluster:
+        worker = next(iter(cluster.scheduler.workers))  # it speaks Dask, but it is a worker
+        with pytest.raises(CampaignFailure, match="answered but is not a Dask scheduler"):
+            run_campaign(SPEC, scheduler=worker, keep_worst=0, connect_timeout=5)
+
+
 def test_losing_every_worker_ends_the_campaign_after_the_worker_timeout():
     from quadsym.campaign.workers import CampaignFailure
 
