@@ -162,8 +162,15 @@ CLI_CASES += [
         names=["--out", "hover_pid.csv", "--force"]),
     cli("verify --out holds a certificate", "verify", "--no-flights", "--out", "out",
         files=[("out/certificate.json", "{}\n")], names=["--out", "certificate.json", "--force"]),
-    cli("export-c --out not empty", "export-c", "--out", "out", files=[("out/main.c", "int main(void);\n")],
-        names=["--out", "not empty", "--force"]),
+    cli("export-c --out holds an export file", "export-c", "--out", "out",
+        files=[("out/quadsym_controller.c", "int main(void);\n"), ("out/main.c", "mine\n")],
+        names=["--out", "quadsym_controller.c", "--force"]),
+    # issue #23: --force replaces only quadsym's own files, never one it did not write
+    cli("export-c --force over a file quadsym did not write", "export-c", "--out", "out", "--force",
+        files=[("out/quadsym_controller.c", "int main(void);\n")],
+        names=["--out", "quadsym_controller.c", "not written by quadsym"]),
+    cli("verify --force over a file quadsym did not write", "verify", "--no-flights", "--out", "out", "--force",
+        files=[("out/certificate.json", "{}\n")], names=["--out", "certificate.json", "not written by quadsym"]),
     cli("export-c --out current directory", "export-c", "--out", ".", cwd="work",
         files=[("work", None)], names=["--out", "current directory"]),
     cli("export-c --out current directory --force", "export-c", "--out", ".", "--force", cwd="work",
@@ -239,7 +246,7 @@ CLI_CASES += [cli(f"design file {name}", "gains", "--design", "d.toml", files=[(
                   names=["d.toml", *names]) for name, text, names in TOML_CASES]
 CLI_CASES += [
     cli("design file wn overflowing the gains", "gains", "--design", "d.toml",
-        files=[("d.toml", 'preset = "ardrone2"\n[design]\nwn = 1e200\n')], names=["design (x axis)", "wn=1e+200"]),
+        files=[("d.toml", 'preset = "ardrone2"\n[design]\nwn = 1e200\n')], names=["wn (x axis)", "1e+200", "within"]),
     cli("design file is a directory", "gains", "--design", "d.toml", files=[("d.toml", None)],
         names=["d.toml", "directory"]),
     cli("design file is a device", "gains", "--design", os.devnull, names=[os.devnull, "not a regular file"]),
@@ -427,7 +434,7 @@ def _certify(*args, **kwargs):
 
 def _nonempty_export(tmp):
     (tmp / "ctrl").mkdir()
-    _write(tmp / "ctrl", "main.c", "int main(void);\n")
+    _write(tmp / "ctrl", "quadsym_controller.c", "int main(void);\n")
     return _export(tmp, "ctrl")
 
 
@@ -565,7 +572,7 @@ API_CASES += [
     api("export_c rate not a divisor", lambda tmp: _export(tmp, rate=7.0), ["rate"]),
     api("export_c out is a file", lambda tmp: _export(tmp, _write(tmp, "ctrl", "mine\n").name),
         ["out", "not a directory"]),
-    api("export_c out not empty", _nonempty_export, ["out", "not empty"]),
+    api("export_c out holds an export file", _nonempty_export, ["out", "quadsym_controller.c", "--force"]),
     api("certify rate zero", lambda tmp: _certify(preset(), rate=0.0, fly=False), ["rate"]),
     api("certify rate text", lambda tmp: _certify(preset(), rate="abc", fly=False), ["rate"]),
     api("certify attitude_lag negative", lambda tmp: _certify(preset(), attitude_lag=-0.1, fly=False),

@@ -283,7 +283,8 @@ def test_outputs_are_written_and_not_overwritten_without_force(files, tmp_path):
     result = identify([files["ulg"]])
     out = write_outputs(result, tmp_path / "ident")
     assert sorted(p.name for p in out.iterdir()) == sorted(
-        ["identified.toml", "identify.json", "fit_roll.png", "fit_pitch.png", "bode.png", "report.md"])
+        ["identified.toml", "identify.json", "fit_roll.png", "fit_pitch.png", "bode.png", "report.md",
+         ".quadsym-manifest.json"])
     design = tomllib.loads((out / "identified.toml").read_text())
     assert design["inner"]["model"] == "second-order"
     assert set(design["inner"]["roll"]) == {"wn", "zeta", "delay_s", "gain"}
@@ -292,12 +293,13 @@ def test_outputs_are_written_and_not_overwritten_without_force(files, tmp_path):
     assert json.loads((out / "identify.json").read_text()) == json.loads(json.dumps(result.to_json()))
     assert all((out / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for f in ("fit_roll.png", "bode.png"))
     assert "| roll |" in (out / "report.md").read_text()
-    with pytest.raises(OutputExistsError, match="out_dir .* exists"):
+    with pytest.raises(OutputExistsError, match="exists .*--force"):
         write_outputs(result, out)
-    (out / "stale.txt").write_text("old")
+    (out / "notes.txt").write_text("mine")
     write_outputs(result, out, force=True)
-    assert not (out / "stale.txt").exists()
+    assert (out / "notes.txt").read_text() == "mine"  # issue #23: --force never deletes the user's files
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ident"]  # no temporary directory left
+    assert sorted(p.name for p in out.iterdir() if p.name.startswith(".")) == [".quadsym-manifest.json"]
 
 
 def test_json_of_the_result(files):

@@ -410,6 +410,26 @@ def _markdown(cert):
     return "\n".join(lines)
 
 
+def _check_step_samples(cert):
+    """Refuse, before allocating, a step figure longer than an hour of flight at the loop rate.
+
+    The step figure simulates SETTLING_SPANS time constants of the slowest designed pole
+    (:func:`quadsym.design.params.settling_time`), ``settle * rate`` periods: zeta = 1e6 made that
+    1.3e9 periods (87.9 GiB for the set-points alone).
+    """
+    from quadsym.common.errors import ParameterError
+    from quadsym.common.parsing import MAX_DURATION
+    from quadsym.design.params import settling_time
+
+    design = cert.figures["gains"].design
+    for axis, a in design.axes.items():
+        settle = settling_time(a)
+        if settle > MAX_DURATION:
+            raise ParameterError(f"design ({axis} axis)", f"wn={a.natural_frequency:g}, zeta={a.damping_ratio:g}, "
+                                 f"lam={a.lam:g}", f"a loop that settles within {MAX_DURATION:g} s for the step "
+                                 f"figure (it takes {settle:.3g} s: {settle * cert.rate:.3g} periods)")
+
+
 def write_certificate(cert, out, force=False):
     """Write certificate.md, certificate.json and the figures into ``out``.
 
@@ -439,6 +459,7 @@ def write_certificate(cert, out, force=False):
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise OutputExistsError(f"--out: {str(out)!r} exists and is not a directory")
+    _check_step_samples(cert)
     files = {name: out / name for name in CERTIFICATE_FILES}
     existing = [str(p) for p in files.values() if p.exists()]
     if existing and not force:

@@ -3,7 +3,6 @@
 import json
 
 from quadsym.cli.subcommand import Subcommand
-from quadsym.common.errors import OutputExistsError, ParameterError
 
 __all__ = ["COMMAND"]
 
@@ -18,21 +17,20 @@ def _arguments(parser):
     parser.add_argument("--vehicle", default="ardrone2", metavar="NAME",
                         help="preset whose vehicle and outer design identified.toml starts from (default ardrone2)")
     parser.add_argument("--out", metavar="DIR", help="write identified.toml, identify.json, figures and report.md")
-    parser.add_argument("--force", action="store_true", help="replace an existing --out")
+    parser.add_argument("--force", action="store_true", help="replace quadsym's own files in --out")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def _run(args):
     """Identify each axis; print the models (or one JSON object) and write the outputs."""
-    from pathlib import Path
-
     from quadsym.identify.command import identify, summary, write_outputs
 
-    if args.out is not None:
-        if not args.out:
-            raise ParameterError("--out", args.out, "a directory name")
-        if Path(args.out).exists() and not args.force:
-            raise OutputExistsError(f"--out: {args.out} exists (use --force to replace it)")
+    if args.out is not None:  # before the work: a file, a dangling link, a read-only folder, a clash
+        from quadsym.common.files import check_out
+        from quadsym.identify.command import output_names
+
+        axes = [a.strip() for a in args.axis.split(",") if a.strip() in ("roll", "pitch")]
+        check_out(args.out, output_names(axes), args.force)
     from quadsym.design.presets import preset
 
     preset(args.vehicle)  # an unknown vehicle is refused before the work

@@ -7,12 +7,14 @@ name the option.
 
 import argparse
 import math
+import re
 import sys
+import weakref
 
 from quadsym.common.checks import positive
 from quadsym.common.errors import ParameterError, QuadsymError, _short_repr
 
-__all__ = ["UsageError", "ModuleParser", "CommandParser", "number", "positive_number", "per_axis", "outer_rate",
+__all__ = ["UsageError", "ModuleParser", "CommandParser", "StoreOnce", "NUMBER_PATTERN", "number", "positive_number", "per_axis", "outer_rate",
            "INNER_RATE", "MAX_DURATION"]
 
 #: Inner (plant) rate of every command (Hz); --rate must divide it.
@@ -37,6 +39,38 @@ class UsageError(QuadsymError):
         self.prog = prog
 
 
+#: A number as the options spell it: ASCII digits, an optional sign, point and exponent. ``float()`` alone
+#: also takes full-width or other Unicode digits, underscores and surrounding blanks: a value that looks
+#: different from what is computed with is refused instead.
+NUMBER_PATTERN = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
+
+
+class StoreOnce(argparse.Action):
+    """argparse's ``store``, but an option given twice is a usage error instead of the last one winning.
+
+    Parameters
+    ----------
+    *args, **kwargs
+        As for :class:`argparse.Action`.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._seen = None  # a weak reference to the namespace this option was last stored in
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if self._seen is not None and self._seen() is namespace:
+            parser.error(f"argument {'/'.join(self.option_strings)}: given more than once (give it once)")
+        self._seen = weakref.ref(namespace)
+        setattr(namespace, self.dest, values)
+
+
+def _register_store_once(parser):
+    """Make :class:`StoreOnce` the ``store`` action of ``parser`` (its argument groups share the registry)."""
+    parser.register("action", None, StoreOnce)
+    parser.register("action", "store", StoreOnce)
+
+
 class ModuleParser(argparse.ArgumentParser):
     """The parser of the ``python -m quadsym.*`` entry points: a usage error is one line on stderr, exit 2.
 
@@ -48,6 +82,7 @@ class ModuleParser(argparse.ArgumentParser):
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
+        _register_store_once(self)  # an option given twice is an error, not the last one winning
 
     def fail(self, exc):
         """Report ``exc`` as one line on stderr; the exit code to return (2).
@@ -87,6 +122,7 @@ class CommandParser(argparse.ArgumentParser):
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
+        _register_store_once(self)  # an option given twice is an error, not the last one winning
 
     def error(self, message):
         """Raise :class:`UsageError` with argparse's ``message``.
@@ -114,10 +150,9 @@ def number(option, text):
     float
         The number.
     """
-    try:
-        value = float(text)
-    except ValueError:
-        raise UsageError(f"{option} expects a number, got {_short_repr(text)}") from None
+    if not isinstance(text, str) or NUMBER_PATTERN.fullmatch(text) is None:
+        raise UsageError(f"{option} expects a number in ASCII digits (e.g. 0.25, 1e-3), got {_short_repr(text)}")
+    value = float(text)
     if not math.isfinite(value):
         raise UsageError(f"{option} must be a finite number, got {_short_repr(text)}")
     return value

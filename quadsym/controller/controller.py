@@ -9,6 +9,7 @@ export the same way; the two agree bit for bit (tests/test_controller.py).
 """
 
 import math
+from numbers import Real
 
 import numpy as np
 
@@ -98,7 +99,12 @@ def law_vectors(design, law="pid", tilt_limit=math.pi / 6, reference_jumps="comp
 
 
 def check_dt(dt):
-    """dt as a float in (0, DT_MAX] s, else a ParameterError naming ``dt``."""
+    """dt as a float in (0, DT_MAX] s, else a ParameterError naming ``dt``.
+
+    A real number only: ``float()`` alone would take ``"0.01"`` (a str) and ``True`` (a bool, 1 s).
+    """
+    if isinstance(dt, (bool, np.bool_)) or not isinstance(dt, (Real, np.floating, np.integer)):
+        raise ParameterError("dt", dt, f"a real number of seconds in (0, {DT_MAX:g}], not {type(dt).__name__}")
     try:
         value = float(dt)
     except (TypeError, ValueError, OverflowError):

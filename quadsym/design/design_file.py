@@ -345,23 +345,13 @@ def load_design(path):
     if not name:
         raise DesignFileError("design file name is empty")
     path = Path(name)
+    from quadsym.common.files import read_capped
+
+    # a regular file checked on the open descriptor (a FIFO or /dev/zero never blocks or floods), 1 MiB at most
+    raw = read_capped(path, _MAX_FILE_BYTES, "design file", error=DesignFileError)
     try:
-        if path.is_dir():
-            raise IsADirectoryError
-        if path.exists() and not path.is_file():  # a device or FIFO: could block or never end
-            raise DesignFileError(f"design file {str(path)!r} is not a regular file")
-        with path.open("rb") as stream:
-            raw = stream.read(_MAX_FILE_BYTES + 1)
-        if len(raw) > _MAX_FILE_BYTES:
-            raise DesignFileError(f"design file {str(path)!r} is larger than {_MAX_FILE_BYTES} bytes")
         text = raw.decode("utf-8")
-    except FileNotFoundError:
-        raise DesignFileError(f"design file {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise DesignFileError(f"design file {str(path)!r} is a directory") from None
-    except (OSError, ValueError) as exc:  # ValueError: not UTF-8, or a NUL byte in the name
-        if isinstance(exc, DesignFileError):
-            raise
+    except ValueError as exc:
         raise DesignFileError(f"design file {str(path)!r} cannot be read: {exc}") from None
     try:
         data = tomllib.loads(text)

@@ -99,7 +99,9 @@ def design_from_args(args):
                                  f"{exc.allowed}") from None
     if any(value is not None for value in overrides.values()):
         design = design.with_overrides(**overrides)
-    return design
+    from quadsym.design.params import check_physical
+
+    return check_physical(design)  # extreme values: one line before any numeric work (issue #23)
 
 
 

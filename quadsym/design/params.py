@@ -13,10 +13,12 @@ from numbers import Real
 from quadsym.common.checks import positive as _positive
 from quadsym.common.errors import ParameterError
 from quadsym.common.escape import check_name
+from quadsym.common.parsing import INNER_RATE, MAX_DURATION
 from quadsym.design.inner import AXIS_CHANNEL, BUILTIN, InnerModel
 
 __all__ = ["STANDARD_GRAVITY", "AXES", "DEFAULT_ATTITUDE", "INERTIA_TOLERANCE", "InertiaWarning", "Vehicle",
-           "AxisDesign", "Design", "default_lam"]
+           "AxisDesign", "Design", "default_lam", "VEHICLE_RANGES", "AXIS_RANGES", "SETTLING_SPANS",
+           "settling_time", "check_physical"]
 
 #: Standard gravity (m/s^2), the conventional value (CGPM 1901, ISO 80000-3).
 STANDARD_GRAVITY = 9.80665
@@ -33,6 +35,123 @@ INERTIA_TOLERANCE = 0.02
 
 class InertiaWarning(UserWarning):
     """An inertia breaks the triangle inequality by less than :data:`INERTIA_TOLERANCE`: accepted."""
+
+
+#: Physical range (low, high, unit; both ends included) of each vehicle number a command accepts
+#: (:func:`check_physical`). The dataclasses themselves take any finite positive value (the gain
+#: algebra holds for all of them); a command refuses, before any numeric work, a vehicle that no
+#: quadrotor is, whose products (m g, t Omega^2, I wn^2) leave the double range or whose simulation
+#: cannot be sampled.
+#:
+#: - mass: insect-scale robots weigh ~0.1 g (RoboBee 80 mg), the heaviest multirotors carry people
+#:   (~600 kg loaded): 1e-4 .. 1e4 kg keeps a factor 10 beyond both;
+#: - g: the bodies a rotorcraft could fly on, from Ceres (0.28) and the Moon (1.62) to Jupiter's
+#:   cloud tops (24.8): 0.1 .. 100 m/s^2;
+#: - arm_length: 1 mm .. 10 m, the scale of the masses above;
+#: - thrust_factor t = T / Omega^2: a 0.1 g vehicle hovering at 10^4 rad/s has t ~ 2.5e-12, a
+#:   metre-sized rotor ~ 1e-3: 1e-13 .. 1 N s^2; drag_factor d (~ t times a rotor radius) 1e-15 .. 1;
+#: - inertia: 0.1 g at 1 mm (1e-10) to 600 kg at 2 m (2.4e3): 1e-12 .. 1e4 kg m^2;
+#: - max_rotor_speed: 1 .. 1e5 rad/s (1e5 rad/s is ~950 000 rpm, beyond any motor);
+#: - motor_time_constant: 0 .. 1 s (real motors 10-100 ms; 1 s is slower than the outer loop).
+VEHICLE_RANGES = {
+    "mass": (1e-4, 1e4, "kg"), "gravity": (0.1, 100.0, "m/s^2"), "arm_length": (1e-3, 10.0, "m"),
+    "thrust_factor": (1e-13, 1.0, "N s^2"), "drag_factor": (1e-15, 1.0, "N m s^2"),
+    "inertia": (1e-12, 1e4, "kg m^2"), "max_rotor_speed": (1.0, 1e5, "rad/s"),
+    "motor_time_constant": (0.0, 1.0, "s"),
+}
+
+#: Physical range of each axis design number (outer x, y, z and the attitude loop), as
+#: :data:`VEHICLE_RANGES`:
+#:
+#: - wn and lam at most pi * INNER_RATE (1571 rad/s): a mode faster than the Nyquist limit of the
+#:   fastest loop quadsym samples (the 500 Hz inner loop) cannot be represented by it; at least
+#:   0.01 rad/s (wn) and 0.001 1/s (lam): slower loops never settle within a flight
+#:   (:data:`SETTLING_SPANS`);
+#: - zeta in [0.01, 10]: the paper's designs use 0.5-0.9 (Sec. 8: 0.59, 0.6); 0.01 overshoots by 97 %;
+#:   beyond 10 the slow pole wn / (zeta + sqrt(zeta^2 - 1)) < wn / 20 makes the loop twenty times
+#:   slower than designed with no gain in damping (zeta = 1e6 asked for a 1.3e9-sample step response).
+AXIS_RANGES = {
+    "wn": (0.01, math.pi * INNER_RATE, "rad/s"), "zeta": (0.01, 10.0, ""),
+    "lam": (1e-3, math.pi * INNER_RATE, "1/s"),
+}
+
+#: Spans of the slowest designed pole's time constant a step response is computed over (the default
+#: of :func:`quadsym.linear.response.outer_loop_responses`: 8 / decay); a design must settle in
+#: that many time constants within :data:`quadsym.common.parsing.MAX_DURATION` (an hour).
+SETTLING_SPANS = 8.0
+
+
+def _in_range(name, value, low, high, unit):
+    """``value`` if ``low <= value <= high``, else a ParameterError naming ``name`` and the range."""
+    if not low <= value <= high:
+        raise ParameterError(name, value, f"within [{low:g}, {high:g}]{' ' + unit if unit else ''} "
+                                          "(the physical range, quadsym.design.params)")
+    return value
+
+
+def settling_time(axis):
+    """SETTLING_SPANS / (the decay rate of the slowest designed pole) of one axis design (s).
+
+    The designed error polynomial is ``(s + lam)(s^2 + 2 zeta wn s + wn^2)`` (eqs. 9, 14); its
+    slowest pole decays at ``min(lam, zeta wn)`` for zeta < 1, ``min(lam, wn (zeta - sqrt(zeta^2 - 1)))``
+    otherwise (:func:`default_lam`'s root).
+
+    Parameters
+    ----------
+    axis : AxisDesign
+        The axis design.
+
+    Returns
+    -------
+    float
+        Seconds.
+    """
+    pair = default_lam(axis.natural_frequency, axis.damping_ratio)  # the pair's slowest decay rate
+    return SETTLING_SPANS / min(axis.lam, pair)
+
+
+def check_physical(design):
+    """``design`` unchanged if every number is within its physical range, else a ParameterError.
+
+    The commands call this before any numeric work (:func:`quadsym.design.options.design_from_args`),
+    so a well-formed but extreme value (a mass of 1e-308 kg, wn = 1e-300 rad/s, zeta = 1e6) is one
+    line and exit 2 instead of an overflow, a NaN in a solver or an allocation of gigabytes.
+
+    Parameters
+    ----------
+    design : Design
+        The design.
+
+    Returns
+    -------
+    Design
+        ``design``.
+
+    Raises
+    ------
+    ParameterError
+        The first number outside :data:`VEHICLE_RANGES` or :data:`AXIS_RANGES`, or an axis whose
+        slowest designed pole does not settle (:data:`SETTLING_SPANS` time constants) within
+        :data:`~quadsym.common.parsing.MAX_DURATION`; the message names the value and the range.
+    """
+    vehicle = design.vehicle
+    for name, (low, high, unit) in VEHICLE_RANGES.items():
+        values = getattr(vehicle, name)
+        for k, value in enumerate(values if name == "inertia" else (values,)):
+            label = {"gravity": "g", "motor_time_constant": "motor lag"}.get(name, name)
+            _in_range(f"{label}[{k}]" if name == "inertia" else label, value, low, high, unit)
+    axes = [(f"{a} axis", getattr(design, a)) for a in AXES]
+    axes += [(f"attitude {name}", a) for name, a in zip(("roll", "pitch", "yaw"), design.attitude)]
+    for where, axis in axes:
+        for name, value in (("wn", axis.natural_frequency), ("zeta", axis.damping_ratio), ("lam", axis.lam)):
+            low, high, unit = AXIS_RANGES[name]
+            _in_range(f"{name} ({where})", value, low, high, unit)
+        settle = settling_time(axis)
+        if settle > MAX_DURATION:
+            raise ParameterError(f"design ({where})", f"wn={axis.natural_frequency:g}, zeta={axis.damping_ratio:g}, "
+                                 f"lam={axis.lam:g}", f"a loop that settles within {MAX_DURATION:g} s "
+                                 f"({SETTLING_SPANS:g} time constants of its slowest pole; this one takes {settle:.3g} s)")
+    return design
 
 
 def _three(name, values):

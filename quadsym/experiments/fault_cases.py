@@ -40,7 +40,6 @@ import numpy as np
 
 from quadsym.common.escape import markdown_code
 from quadsym.sim.faults import Faults, Gust
-from quadsym.common.files import staging_directory
 
 __all__ = ["fault_markdown", "FAULT_CASES", "FaultRun", "fault_case_kwargs", "run_fault_case", "gust_prediction", "fault_report",
            "fault_check"]
@@ -351,7 +350,6 @@ def main(argv=None):
     ``argv``: the command line without the program (default ``sys.argv[1:]``); returns the exit
     code (0 when every promise holds, 1 when one fails, 2 on bad input)."""
     import json
-    import shutil
     from pathlib import Path
 
     from quadsym.design.options import DesignParser
@@ -361,20 +359,17 @@ def main(argv=None):
     parser = DesignParser(prog="python -m quadsym.experiments.fault_cases", description=main.__doc__.splitlines()[0])
     parser.add_argument("--controller", choices=("pid", "backstepping"), default="pid")
     parser.add_argument("--out", metavar="DIR", default="out/faults")
-    parser.add_argument("--force", action="store_true", help="replace a non-empty --out")
+    parser.add_argument("--force", action="store_true", help="replace quadsym's own files in --out")
     args, design = parser.parse_design(argv)
     if design is None:
         return 2
+    from quadsym.common.files import check_out, write_staged
+
     out = Path(args.out)
-    try:
-        if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not args.force)):
-            raise QuadsymError(f"--out: {str(out)!r} exists and is not empty (use --force to replace it)")
-    except QuadsymError as exc:
-        return parser.fail(exc)
-    out.resolve().parent.mkdir(parents=True, exist_ok=True)
-    staging = staging_directory(out.resolve().parent, prefix=".quadsym-faults-")
-    try:
-        record = {}
+    record = {}
+
+    def write(staging):  # the figures and the tables, staged and renamed into --out as one set
+        staging.mkdir(parents=True, exist_ok=True)
         for name, run in fault_report(design, args.controller).items():
             fault_plot(run, staging / f"{name}.png")
             bound, measured, passed = fault_check(run, design)
@@ -383,12 +378,13 @@ def main(argv=None):
         (staging / "faults.json").write_text(json.dumps(record, indent=2, default=float))
         lines = [f"# Faults: design {markdown_code(design.name)}, {args.controller} law, figure-8 mission", ""]
         (staging / "faults.md").write_text("\n".join(lines + fault_markdown(record)))
-        if out.exists():
-            shutil.rmtree(out)
-        staging.rename(out)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+        return {"json": staging / "faults.json", "markdown": staging / "faults.md"}
+
+    try:
+        check_out(out, ("faults.json", "faults.md"), args.force)
+        write_staged(out, args.force, write, command="experiments.fault_cases")
+    except (QuadsymError, OSError) as exc:
+        return parser.fail(exc)
     print(out / "faults.md")
     return 0 if all(r["passed"] for r in record.values()) else 1
 

@@ -183,15 +183,27 @@ def main(argv=None):
     args, design = parser.parse_design(argv)
     if design is None:
         return 2
+    from quadsym.common.files import check_out, write_staged
+
+    def write(directory):  # the flights and the tables, staged and renamed into --out as one set
+        directory.mkdir(parents=True, exist_ok=True)
+        rows = run_experiments(design, directory, False)
+        out = Path(args.out)
+        for row in rows:
+            row["paths"] = {key: str(out / Path(path).name) for key, path in row["paths"].items()}
+        (directory / "experiments.json").write_text(json.dumps(rows, indent=2) + "\n")
+        text = experiments_markdown(rows, design.name)
+        (directory / "experiments.md").write_text(text)
+        written.append(text)
+        return {"json": directory / "experiments.json", "markdown": directory / "experiments.md"}
+
+    written = []
     try:
-        rows = run_experiments(design, args.out, args.force)
-    except QuadsymError as exc:
+        check_out(args.out, ("experiments.json", "experiments.md"), args.force)
+        write_staged(args.out, args.force, write, command="experiments.section8")
+    except (QuadsymError, OSError) as exc:
         return parser.fail(exc)
-    out = Path(args.out)
-    (out / "experiments.json").write_text(json.dumps(rows, indent=2) + "\n")
-    text = experiments_markdown(rows, design.name)
-    (out / "experiments.md").write_text(text)
-    print(text)
+    print(written[0])
     return 0
 
 

@@ -21,7 +21,6 @@ from pathlib import Path
 import numpy as np
 
 from quadsym.common.errors import QuadsymError
-from quadsym.common.files import staging_directory
 
 __all__ = ["ExportError", "STRICT_FLAGS", "generate_sources", "export_c", "build_export", "single_precision",
            "check_prefix", "with_prefix", "measure_footprint"]
@@ -347,35 +346,45 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
     if out.resolve() == here or out.resolve() in here.parents:
         # with force the directory is replaced: never the one we stand in, or one containing it
         raise ExportError(f"--out: {str(out)!r} is the current directory or contains it; choose a new directory")
-    if out.exists() and not out.is_dir():
-        raise ExportError(f"--out: {str(out)!r} exists and is not a directory")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise ExportError(f"--out: {str(out)!r} is not empty (use --force to replace it)")
+    _check_export_out(out, (), force)
     cfg = LoopConfig(design, law, rate=rate)
     generated, sizes = generate_sources(cfg, precision)
     files = {**generated, **render_sources(cfg, precision, sizes)}
     if check:  # issue #12: the README states the size and stack the build measures
         files = {**generated, **render_sources(cfg, precision, sizes, footprint=measure_footprint(files))}
     files = with_prefix(files, prefix)
-    parent = out.resolve().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        staging = staging_directory(parent, prefix=".quadsym-export-")
-    except OSError as exc:
-        raise ExportError(f"--out: cannot write in {str(parent)!r}: {exc.strerror}") from None
-    try:
+    _check_export_out(out, files, force)  # the names are known now
+
+    def write(staging):
+        staging.mkdir(parents=True, exist_ok=True)
         for name, text in files.items():
             (staging / name).write_text(text)
         if check:
             build_export(staging)
             build_export(staging, target="clean")
-        if out.exists():
-            shutil.rmtree(out)
-        os.replace(staging, out)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+        return {name: staging / name for name in files}
+
+    from quadsym.common.errors import OutputExistsError
+    from quadsym.common.files import write_staged
+
+    try:  # one set, renamed into place; quadsym's own files replaced, nothing else removed (issue #23)
+        write_staged(out, force, write, command=f"export-c:{prefix}")
+    except OutputExistsError as exc:
+        raise ExportError(str(exc)) from None
+    except OSError as exc:
+        raise ExportError(f"--out: cannot write in {str(out)!r}: {exc.strerror or exc}") from None
     return sorted(out / name for name in files)
+
+
+def _check_export_out(out, names, force):
+    """:func:`quadsym.common.files.check_out` for ``out``, its errors as ExportError."""
+    from quadsym.common.errors import OutputExistsError
+    from quadsym.common.files import check_out
+
+    try:
+        check_out(out, names, force, where=Path(os.path.abspath(out)).parent)
+    except OutputExistsError as exc:
+        raise ExportError(str(exc)) from None
 
 
 # ---- issue #12 (additive): prefixed exports, measured footprint ----

@@ -25,6 +25,7 @@ time without regenerating code, and one library serves every design. The
 design's own values are written into the export as ``quadsym_params_default``.
 """
 
+import math
 from functools import lru_cache
 
 from quadsym.sim.closed_loop import inner_parameters, inner_update, outer_parameters, outer_update
@@ -272,7 +273,8 @@ def bumpless_function(cfg):
 # ---- issue #12 (additive): what a valid parameter vector is, once for Python and the C API ----
 
 #: Rule of each outer parameter: "positive" (> 0), "nonnegative" (>= 0), "tilt" (0 < v < pi/2),
-#: "above NAME" (> that parameter of the same vector); every value must also be finite.
+#: "above NAME" (> that parameter of the same vector); every value must also be finite and within its
+#: physical range (:data:`RANGES`).
 OUTER_RULES = {"m": "positive", "g": "positive", "lam": "positive", "kr": "positive", "ki": "nonnegative",
                "p": "positive", "i": "nonnegative", "d": "nonnegative", "fz_min": "positive", "tilt": "tilt",
                "thrust_min": "positive", "thrust_max": "above thrust_min", "period": "positive",
@@ -282,6 +284,51 @@ INNER_RULES = {"att_p": "positive", "att_i": "nonnegative", "att_d": "nonnegativ
                "thrust_factor": "positive", "drag_factor": "positive", "mass": "positive", "omega_h": "positive",
                "omega_max": "above omega_h", "att_limit": "positive", "dt": "positive"}
 _RULE_TEXT = {"positive": "> 0", "nonnegative": ">= 0", "tilt": "in (0, pi/2) rad"}
+
+#: Gains (the outer lam, kr, ki, P, I, D and the attitude PID) lie in [1e-12, 1e12] in their units: a
+#: design within :data:`quadsym.design.params.VEHICLE_RANGES` and ``AXIS_RANGES`` gives gains of
+#: (15) and (29) between ~1e-9 (a 0.1 g vehicle, wn = 0.01 rad/s) and ~1e11 (wn, lam at the Nyquist
+#: limit, g = 0.1 m/s^2); outside, a gain is an overflow or a denormal, not a tuning.
+GAIN_RANGE = (1e-12, 1e12)
+
+
+def _ranges():
+    """Physical range [low, high] of every parameter (SI units of the layouts); see :data:`RANGES`."""
+    from quadsym.design.params import AXIS_RANGES, VEHICLE_RANGES
+
+    def vehicle(name):
+        return VEHICLE_RANGES[name][:2]
+
+    gain = GAIN_RANGE
+    return {
+        # outer
+        "m": vehicle("mass"), "g": vehicle("gravity"), "lam": gain, "kr": gain, "ki": gain, "p": gain,
+        "i": gain, "d": gain,
+        # thrust (N): a 0.1 g vehicle's weight is 1e-5 N at g = 0.1, a 10 t one's 1e6 N at 100 m/s^2; the
+        # floor and the limits are fractions and small multiples of the weight
+        "fz_min": (1e-9, 1e8), "tilt": (0.0, math.pi / 2), "thrust_min": (1e-9, 1e8), "thrust_max": (1e-9, 1e8),
+        # the outer period: 10 us (100 kHz firmware) .. 1 s (the slowest --rate, 1 Hz)
+        "period": (1e-5, 1.0),
+        # the set-point envelope: speed up to 1 km/s, acceleration up to 1e4 m/s^2 (~1000 g), distance up
+        # to 1e7 m (beyond the Earth's radius), each at least 1 mm (/s, /s^2)
+        "max_speed": (1e-3, 1e3), "max_accel": (1e-3, 1e4), "max_distance": (1e-3, 1e7),
+        # inner
+        "att_p": gain, "att_i": gain, "att_d": gain, "arm": vehicle("arm_length"),
+        "thrust_factor": vehicle("thrust_factor"), "drag_factor": vehicle("drag_factor"),
+        "mass": vehicle("mass"),
+        # hover speed sqrt(m g / 4 t) over the vehicle ranges reaches down to ~1e-3 rad/s; the top is the
+        # largest rotor speed
+        "omega_h": (1e-3, vehicle("max_rotor_speed")[1]), "omega_max": (1e-3, vehicle("max_rotor_speed")[1]),
+        # the attitude integrator's bound (rad s) and the inner step (1 us .. 1 s)
+        "att_limit": (1e-6, 1e3), "dt": (1e-6, 1.0),
+    }
+
+
+#: Physical range [low, high] (both included) of every parameter, beside the rules: ``set_params``
+#: refuses a value outside it (a thrust_max of 1e308 is no limit, a denormal gain no gain), in Python
+#: (:func:`check_parameters`) and in C (:func:`rules_c`, the same bounds as exact hexadecimal literals).
+#: For "nonnegative" rules 0 is allowed besides the range; "tilt" keeps its open interval (0, pi/2).
+RANGES = _ranges()
 
 
 def _entries(layout):
@@ -342,14 +389,15 @@ def check_parameters(outer, inner):
         first = {name: k for k, _, name, _ in reversed(list(_entries(layout)))}
         for k, _, name, _ in _entries(layout):
             rule, v = rules[name], vector[k]
+            low, high = RANGES[name]
             if rule == "positive":
-                ok = v > 0
+                ok = low <= v <= high
             elif rule == "nonnegative":
-                ok = v >= 0
+                ok = v == 0 or low <= v <= high
             elif rule == "tilt":
                 ok = 0 < v < math.pi / 2
             else:
-                ok = v > vector[first[rule.split()[1]]]
+                ok = v > vector[first[rule.split()[1]]] and v <= high
             if not ok:
                 return 1 + base + k
     return 0
@@ -369,16 +417,23 @@ def rules_c():
         first = {name: k for k, _, name, _ in reversed(list(_entries(layout)))}
         for k, label, name, _ in _entries(layout):
             rule, v = rules[name], f"{var}[{k}]"
+            low, high = (_c_double(b) for b in RANGES[name])
             if rule == "positive":
-                cond = f"{v} > 0"
+                cond = f"{v} >= {low} && {v} <= {high}"
             elif rule == "nonnegative":
-                cond = f"{v} >= 0"
+                cond = f"{v} == 0 || ({v} >= {low} && {v} <= {high})"
             elif rule == "tilt":
                 cond = f"{v} > 0 && {v} < (quadsym_real)1.5707963267948966"
             else:
-                cond = f"{v} > {var}[{first[rule.split()[1]]}]"
-            lines.append(f"    if (!({cond})) return {1 + base + k}; /* {label} */")
+                cond = f"{v} > {var}[{first[rule.split()[1]]}] && {v} <= {high}"
+            bounds = "" if rule == "tilt" else f" in [{RANGES[name][0]:g}, {RANGES[name][1]:g}]"
+            lines.append(f"    if (!({cond})) return {1 + base + k}; /* {label}{bounds} */")
     return "\n".join(lines)
+
+
+def _c_double(value):
+    """``value`` as an exact C99 hexadecimal double literal (the C bound is the Python one, bit for bit)."""
+    return "0.0" if value == 0 else float(value).hex()
 
 
 def rules_text():
@@ -392,5 +447,13 @@ def rules_text():
     parts = []
     for rules in (OUTER_RULES, INNER_RULES):
         for name, rule in rules.items():
-            parts.append(f"{name} {_RULE_TEXT.get(rule, '> ' + rule.split()[-1])}")
+            low, high = RANGES[name]
+            text = _RULE_TEXT.get(rule, "> " + rule.split()[-1])
+            if rule == "nonnegative":
+                text = f"0 or in [{low:g}, {high:g}]"
+            elif rule == "positive":
+                text = f"in [{low:g}, {high:g}]"
+            elif rule != "tilt":
+                text += f", at most {high:g}"
+            parts.append(f"{name} {text}")
     return ", ".join(parts)

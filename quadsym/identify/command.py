@@ -5,8 +5,6 @@
 """
 
 import json
-import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,7 +14,6 @@ from . import IdentificationError, OutputExistsError
 from .fit import BOUNDS, MODELS, fit_axis, frequency_response
 from .logs import read_logs
 from .segments import select_segments
-from quadsym.common.files import staging_directory
 from quadsym.common.progress import status
 
 __all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs"]
@@ -260,20 +257,38 @@ def _report(result, data):
     return "\n".join(lines)
 
 
+def output_names(axes):
+    """The files :func:`write_outputs` writes for the identified ``axes`` (names in the output directory).
+
+    Parameters
+    ----------
+    axes : iterable of str
+        The axes identified ("roll", "pitch").
+
+    Returns
+    -------
+    list of str
+        The file names.
+    """
+    return ["identified.toml", "identify.json", *(f"fit_{axis}.png" for axis in axes), "bode.png", "report.md"]
+
+
 def write_outputs(result, out_dir, force=False, vehicle="ardrone2"):
     """Write ``identified.toml``, ``identify.json``, ``fit_<axis>.png``, ``bode.png`` and ``report.md``.
 
-    The files are written into a temporary sibling directory that is then renamed to
-    ``out_dir``, so a failure leaves no half-written output.
+    The files are written as one set (:func:`quadsym.common.files.write_staged`): staged, then
+    renamed into place, so a failure or a kill leaves the old set or the new one. With ``force``
+    only quadsym's own files are replaced (a previous identification's set, including its files
+    this one does not write again); the user's files in ``out_dir`` are never touched.
 
     Parameters
     ----------
     result : IdentificationResult
         What :func:`identify` returned.
     out_dir : str or path
-        Directory to create.
+        Directory to write into (created if missing).
     force : bool
-        Replace ``out_dir`` if it exists.
+        Replace quadsym's own files of a previous run.
     vehicle : str, optional
         The preset whose vehicle and outer design ``identified.toml`` starts from.
 
@@ -285,14 +300,19 @@ def write_outputs(result, out_dir, force=False, vehicle="ardrone2"):
     Raises
     ------
     OutputExistsError
-        ``out_dir`` exists and ``force`` is false.
+        A file to write exists and ``force`` is false, or it is not quadsym's.
     """
+    from quadsym.common.errors import OutputExistsError as _Exists
+    from quadsym.common.files import check_out, write_staged
+
     out = Path(out_dir)
-    if out.exists() and not force:
-        raise OutputExistsError(f"out_dir {out} exists; allowed: a new directory, or force (--force) to replace it")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = staging_directory(out.parent, prefix=f".{out.name}.")
     try:
+        check_out(out, output_names(result.axes), force)
+    except _Exists as exc:  # as identify's own error (an IdentificationError too)
+        raise OutputExistsError(str(exc)) from None
+
+    def write(tmp):
+        tmp.mkdir(parents=True, exist_ok=True)
         data = result.to_json()
         (tmp / "identified.toml").write_text(_toml(result, vehicle))
         (tmp / "identify.json").write_text(json.dumps(data, indent=2) + "\n")
@@ -300,14 +320,10 @@ def write_outputs(result, out_dir, force=False, vehicle="ardrone2"):
             _fit_figure(result, axis, tmp / f"fit_{axis}.png")
         _bode_figure(result, tmp / "bode.png")
         (tmp / "report.md").write_text(_report(result, data))
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
-            out.rename(old / out.name)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        return {name: tmp / name for name in output_names(result.axes)}
+
+    try:
+        write_staged(out, force, write, command="identify")
+    except _Exists as exc:
+        raise OutputExistsError(str(exc)) from None
     return out

@@ -85,9 +85,15 @@ def constraint_limits(overrides=None):
 
 
 def _checked(name, value):
+    from quadsym.common.parsing import NUMBER_PATTERN
+
+    if isinstance(value, str) and NUMBER_PATTERN.fullmatch(value) is None:  # float() takes full-width digits too
+        raise ParameterError(f"--constraint {name}", value, "a number in ASCII digits (e.g. 0.4, 1e-3)")
+    if isinstance(value, bool):
+        raise ParameterError(f"--constraint {name}", value, "a number")
     try:
         value = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ParameterError(f"--constraint {name}", value, "a number") from None
     ranges = {"tilt": (0.0, math.pi / 2, False), "phase_margin": (0.0, 90.0, True),
               "decay_margin": (0.0, math.inf, True), "overshoot": (0.0, math.inf, True)}
@@ -127,6 +133,8 @@ def parse_constraints(texts):
             raise ParameterError("--constraint", text, f"NAME=VALUE with NAME one of {', '.join(CONSTRAINTS)}")
         if name not in CONSTRAINTS:
             raise ParameterError("--constraint", name, f"one of {', '.join(CONSTRAINTS)}")
+        if name in out:  # the last one silently winning would hide a typo
+            raise ParameterError("--constraint", text, f"each NAME once ({name} is given more than once)")
         out[name] = _checked(name, value.strip())
     return out
 
