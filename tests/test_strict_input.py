@@ -236,3 +236,18 @@ def test_read_capped_never_blocks_on_a_fifo_swapped_in(tmp_path):
         load_design(big)
     (tmp_path / "ok.toml").write_bytes(b'preset = "ardrone2"\n' + b"#" * 1000 + b"\n")
     assert load_design(tmp_path / "ok.toml").name == "ardrone2"
+
+
+def test_outer_poles_within_the_nyquist_limit_of_the_rate(capsys, tmp_path):
+    """wn = 400 rad/s (zeta 0.6: the pair's modulus is wn) is beyond pi * 100 Hz = 314.16 rad/s, within
+    pi * 250 Hz = 785.4 rad/s; zeta = 10 at wn = 20 puts the fast real root at 20 (10 + sqrt(99)) = 399 rad/s."""
+    design = preset("ardrone2").with_overrides(wn=400.0)
+    with pytest.raises(ParameterError, match="Nyquist"):
+        params.check_sampled(design, 100.0)
+    params.check_sampled(design, 250.0)
+    assert params.fastest_pole(preset("ardrone2").with_overrides(wn=20.0, zeta=10.0).x) == pytest.approx(
+        20.0 * (10.0 + math.sqrt(99.0)), rel=1e-15)
+    err = _one_line(["verify", "--wn", "20", "--zeta", "10", "--out", str(tmp_path / "o")], capsys)
+    assert "Nyquist" in err and "314.2" in err
+    err = _one_line(["simulate", "--wn", "400", "--rate", "100"], capsys)
+    assert "Nyquist" in err

@@ -18,8 +18,8 @@ def _arguments(parser):
     parser.add_argument("--law", choices=("pid", "backstepping"), default="pid")
     parser.add_argument("--precision", choices=("double", "float"), default="double")
     parser.add_argument("--rate", default="100", metavar="HZ", help="outer controller rate (Hz), a divisor of 500")
-    parser.add_argument("--out", metavar="DIR", required=True, help="directory to write (must be empty, or --force)")
-    parser.add_argument("--force", action="store_true", help="replace a non-empty DIR")
+    parser.add_argument("--out", metavar="DIR", required=True, help="directory to write (its export files must not exist, or --force)")
+    parser.add_argument("--force", action="store_true", help="replace quadsym's own files in DIR (never others)")
     parser.add_argument("--prefix", default="quadsym", metavar="NAME",
                         help="name of every C symbol, macro and file (NAME_outer_step): exports with different "
                              "prefixes link into one binary (default quadsym)")
@@ -31,7 +31,7 @@ def _run(args):
     rate = outer_rate(args.rate)
     check_out(args.out, where=Path(os.path.abspath(args.out)).parent)  # export_c stages beside DIR
     target, here = Path(args.out).resolve(), Path.cwd().resolve()
-    if target == here or target in here.parents:  # export_c removes DIR before renaming the export into place
+    if target == here or target in here.parents:  # never the folder we stand in, or one containing it
         raise ParameterError("--out", args.out, "a directory that does not contain the current directory")
     from quadsym.export.c_export import export_c
 

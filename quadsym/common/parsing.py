@@ -150,6 +150,8 @@ def number(option, text):
     float
         The number.
     """
+    if isinstance(text, str) and text.strip().lstrip("+-").lower() in ("inf", "infinity", "nan"):
+        raise UsageError(f"{option} must be a finite number, got {_short_repr(text)}")
     if not isinstance(text, str) or NUMBER_PATTERN.fullmatch(text) is None:
         raise UsageError(f"{option} expects a number in ASCII digits (e.g. 0.25, 1e-3), got {_short_repr(text)}")
     value = float(text)

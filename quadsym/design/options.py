@@ -99,9 +99,14 @@ def design_from_args(args):
                                  f"{exc.allowed}") from None
     if any(value is not None for value in overrides.values()):
         design = design.with_overrides(**overrides)
-    from quadsym.design.params import check_physical
+    from quadsym.design.params import check_physical, check_sampled
 
-    return check_physical(design)  # extreme values: one line before any numeric work (issue #23)
+    check_physical(design)  # extreme values: one line before any numeric work (issue #23)
+    if isinstance(getattr(args, "rate", None), str):  # the command's --rate: poles within its Nyquist limit
+        from quadsym.common.parsing import outer_rate
+
+        check_sampled(design, outer_rate(args.rate))
+    return design
 
 
 

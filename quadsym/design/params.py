@@ -18,7 +18,7 @@ from quadsym.design.inner import AXIS_CHANNEL, BUILTIN, InnerModel
 
 __all__ = ["STANDARD_GRAVITY", "AXES", "DEFAULT_ATTITUDE", "INERTIA_TOLERANCE", "InertiaWarning", "Vehicle",
            "AxisDesign", "Design", "default_lam", "VEHICLE_RANGES", "AXIS_RANGES", "SETTLING_SPANS",
-           "settling_time", "check_physical"]
+           "settling_time", "check_physical", "fastest_pole", "check_sampled"]
 
 #: Standard gravity (m/s^2), the conventional value (CGPM 1901, ISO 80000-3).
 STANDARD_GRAVITY = 9.80665
@@ -149,7 +149,7 @@ def check_physical(design):
         settle = settling_time(axis)
         if settle > MAX_DURATION:
             raise ParameterError(f"design ({where})", f"wn={axis.natural_frequency:g}, zeta={axis.damping_ratio:g}, "
-                                 f"lam={axis.lam:g}", f"a loop that settles within {MAX_DURATION:g} s "
+                                 f"lam={axis.lam:g}", f"a design that settles within {MAX_DURATION:g} s "
                                  f"({SETTLING_SPANS:g} time constants of its slowest pole; this one takes {settle:.3g} s)")
     return design
 
@@ -196,6 +196,65 @@ def default_lam(natural_frequency, damping_ratio):
         return damping_ratio * natural_frequency
     # wn (zeta - sqrt(zeta^2 - 1)) written without cancellation or overflow of zeta^2
     return natural_frequency / (damping_ratio + math.sqrt(damping_ratio - 1.0) * math.sqrt(damping_ratio + 1.0))
+
+
+def fastest_pole(axis):
+    """The modulus of the fastest designed pole of one axis design (rad/s).
+
+    The roots of ``(s + lam)(s^2 + 2 zeta wn s + wn^2)`` (eqs. 9, 14): ``lam``, and the pair of modulus
+    ``wn`` (zeta < 1) or the real roots ``wn (zeta -+ sqrt(zeta^2 - 1))`` (zeta >= 1), the faster one
+    ``wn (zeta + sqrt(zeta^2 - 1))``.
+
+    Parameters
+    ----------
+    axis : AxisDesign
+        The axis design.
+
+    Returns
+    -------
+    float
+        rad/s.
+    """
+    wn, zeta = axis.natural_frequency, axis.damping_ratio
+    pair = wn if zeta < 1.0 else wn * (zeta + math.sqrt(zeta - 1.0) * math.sqrt(zeta + 1.0))
+    return max(axis.lam, pair)
+
+
+def check_sampled(design, rate):
+    """``design`` unchanged if every outer pole is within the Nyquist limit of the outer rate, else a ParameterError.
+
+    The outer law runs every 1/rate s; a designed pole of modulus |s| maps to z = exp(s / rate),
+    which represents the mode only while |s| / rate < pi (the Nyquist limit: faster modes alias).
+
+    Parameters
+    ----------
+    design : Design
+        The design (its outer x, y, z axes; the attitude loop runs at the inner rate, bounded by
+        :data:`AXIS_RANGES`).
+    rate : float
+        The outer rate (Hz).
+
+    Returns
+    -------
+    Design
+        ``design``.
+
+    Raises
+    ------
+    ParameterError
+        The first axis with a pole beyond pi * rate, naming its wn, zeta and lam and the limit.
+    """
+    limit = math.pi * rate
+    for name in AXES:
+        axis = getattr(design, name)
+        fastest = fastest_pole(axis)
+        if fastest > limit:
+            raise ParameterError(f"design ({name} axis)", f"wn={axis.natural_frequency:g}, "
+                                 f"zeta={axis.damping_ratio:g}, lam={axis.lam:g}",
+                                 f"a design whose poles are within the Nyquist limit pi * rate = "
+                                 f"{limit:.4g} rad/s of the {rate:g} Hz outer loop (its fastest is "
+                                 f"{fastest:.4g} rad/s)")
+    return design
 
 
 @dataclass(frozen=True)
