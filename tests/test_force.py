@@ -290,3 +290,37 @@ def test_export_force_replaces_its_files_only_without_rmtree(tmp_path, monkeypat
     with pytest.raises(ExportError, match="dangling"):
         export_c(preset("ardrone2"), tmp_path / "link", force=True, check=False)
     assert not (tmp_path / "elsewhere").exists()
+
+
+def test_section8_writes_its_set_through_the_manifest(tmp_path, monkeypatch, capsys):
+    """python -m quadsym.experiments.section8: the flights and the tables as one set, the user's files kept."""
+    import quadsym.experiments.section8 as section8
+
+    def fake(design, out, force):  # one "flight" file, as write_flight would write it
+        Path(out).mkdir(parents=True, exist_ok=True)
+        (Path(out) / "hover_pid.csv").write_text("t\n0\n")
+        return [{"scenario": "hover", "paths": {"csv": str(Path(out) / "hover_pid.csv")}}]
+
+    monkeypatch.setattr(section8, "run_experiments", fake)
+    monkeypatch.setattr(section8, "experiments_markdown", lambda rows, name: "# table\n")
+    out = tmp_path / "paper"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine\n")
+    assert section8.main(["--out", str(out)]) == 0
+    assert section8.main(["--out", str(out)]) == 2 and "--force" in capsys.readouterr().err
+    assert section8.main(["--out", str(out), "--force"]) == 0
+    assert _files(out) == {"notes.txt": "mine\n", "hover_pid.csv": "t\n0\n", "experiments.md": "# table\n",
+                           "experiments.json": (out / "experiments.json").read_text()}
+    rows = json.loads((out / "experiments.json").read_text())
+    assert rows[0]["paths"]["csv"] == str(out / "hover_pid.csv")  # the final path, not the staging folder's
+    assert set(files.read_manifest(out)) == {"hover_pid.csv", "experiments.md", "experiments.json"}
+
+
+def test_check_out_of_an_existing_read_only_folder_fails_before_the_work(tmp_path, monkeypatch):
+    """An existing --out is staged inside itself: its own permission is what matters, not its parent's."""
+    out = tmp_path / "ctrl"
+    out.mkdir()
+    real = os.access
+    monkeypatch.setattr(os, "access", lambda path, mode, **kw: False if Path(path) == out else real(path, mode, **kw))
+    with pytest.raises(OutputExistsError, match="permission denied"):
+        check_out(out, where=tmp_path)

@@ -261,7 +261,8 @@ def check_out(out, names=(), force=False, where=None):
     path = Path(out)
     if path.is_dir():
         _clashes(path, names, force, read_manifest(path))
-    anchor = existing_ancestor(path if where is None else where)
+    # an existing folder stages inside itself (write_staged), a new one beside it (or in ``where``)
+    anchor = path if path.is_dir() else existing_ancestor(path if where is None else where)
     if not anchor.is_dir():
         raise OutputExistsError(f"--out: cannot create {str(out)!r}: {str(anchor)!r} is not a directory")
     if not os.access(anchor, os.W_OK | os.X_OK):
