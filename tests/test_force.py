@@ -324,3 +324,16 @@ def test_check_out_of_an_existing_read_only_folder_fails_before_the_work(tmp_pat
     monkeypatch.setattr(os, "access", lambda path, mode, **kw: False if Path(path) == out else real(path, mode, **kw))
     with pytest.raises(OutputExistsError, match="permission denied"):
         check_out(out, where=tmp_path)
+
+
+def test_a_writer_that_itself_writes_staged_nests(tmp_path):
+    """An API writer routed through write_staged, called by a command inside its own write_staged."""
+    out = tmp_path / "out"
+
+    def outer(directory):
+        return write_staged(directory, False, _writer(NEW))
+
+    write_staged(out, False, outer, command="t")
+    assert _files(out) == NEW and set(files.read_manifest(out)) == set(NEW)
+    write_staged(out, True, outer, command="t")
+    assert _files(out) == NEW and set(files.read_manifest(out)) == set(NEW)

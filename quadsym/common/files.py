@@ -372,6 +372,8 @@ def _staged_names(paths, directory):
             raise ValueError(f"a writer wrote {path} outside its staging folder")  # a bug, not bad input
         names[key] = path.name
     for entry in os.listdir(directory):
+        if entry in (MANIFEST, COMMIT) or entry.startswith(STAGE_PREFIX):
+            continue  # a writer that itself wrote through write_staged: its bookkeeping is not output
         if entry not in names.values() and not Path(directory, entry).is_dir():
             names[entry] = entry  # written but not returned: still part of the set
     return names
