@@ -16,7 +16,10 @@ from quadsym.campaign.failures import ERROR_BOUND, TILT_MARGIN, classify_flight
 from quadsym.campaign.uncertainty import DEFAULT_UNCERTAINTY, draw_flight
 from quadsym.common.errors import ParameterError
 
-__all__ = ["CampaignSpec", "METRICS", "flight_plant", "fly_flight", "fly_batch", "same_record"]
+__all__ = ["CampaignSpec", "DEFAULT_BATCH_SIZE", "METRICS", "flight_plant", "fly_flight", "fly_batch", "same_record"]
+
+#: Flights flown side by side by default: enough that the Python between compiled chunks is a few per cent.
+DEFAULT_BATCH_SIZE = 128
 
 #: The per-flight metrics of a record (besides the drawn quantities), with their units.
 METRICS = {"err_percent": "%", "rms_error_m": "m", "max_error_m": "m", "max_tilt_rad": "rad",
@@ -54,6 +57,9 @@ class CampaignSpec:
         Margin over the tilt limit before a flight counts as failed (rad).
     error_bound : float
         Position error beyond which a flight has flown away (m).
+    batch_size : int
+        Flights a worker flies side by side in one compiled call per chunk (>= 1, and a batch's log
+        must fit in half the memory available); the records do not depend on it.
     """
 
     design: object
@@ -68,6 +74,7 @@ class CampaignSpec:
     motor_lag: bool = True
     tilt_margin: float = TILT_MARGIN
     error_bound: float = ERROR_BOUND
+    batch_size: int = DEFAULT_BATCH_SIZE
 
     def __post_init__(self):
         from numbers import Integral
@@ -90,6 +97,24 @@ class CampaignSpec:
         positive("error_bound", self.error_bound, "m")
         if self.duration is not None:
             positive("duration", self.duration, "s")
+        _check_batch_size(self.batch_size, self.periods())
+
+    def periods(self):
+        """Outer periods of each flight (the duration, or the whole mission, times the rate).
+
+        Returns
+        -------
+        int
+            Periods flown per flight.
+        """
+        from quadsym.missions.mission import TRACK_START
+        from quadsym.sim.trajectories import scenario_trajectory
+
+        duration = self.duration
+        if duration is None:
+            path = scenario_trajectory(self.scenario).duration
+            duration = TRACK_START + (path if math.isfinite(path) else 10.0) + 7.0  # simulate()'s whole mission
+        return int(math.ceil(duration * self.rate))
 
     def to_dict(self):
         """Plain JSON of the spec (the design as its numbers), read back by :meth:`from_dict`.
@@ -106,7 +131,7 @@ class CampaignSpec:
         return {"design": design, "flights": self.flights, "scenario": self.scenario, "controller": self.controller,
                 "seed": self.seed, "uncertainty": self.uncertainty, "rate": self.rate, "duration": self.duration,
                 "mixer": self.mixer, "motor_lag": self.motor_lag, "tilt_margin": self.tilt_margin,
-                "error_bound": self.error_bound}
+                "error_bound": self.error_bound, "batch_size": self.batch_size}
 
     @classmethod
     def from_dict(cls, data):
@@ -135,9 +160,43 @@ class CampaignSpec:
             design = Design(vehicle, name=d["name"], attitude=attitude, **axes)
             fields = {k: data[k] for k in ("flights", "scenario", "controller", "seed", "rate", "duration", "mixer",
                                            "motor_lag", "tilt_margin", "error_bound")}
+            fields["batch_size"] = data.get("batch_size", DEFAULT_BATCH_SIZE)
             return cls(design=design, uncertainty=uncertainty_from_mapping(data["uncertainty"]), **fields)
         except (KeyError, TypeError) as exc:
             raise ParameterError("campaign.json", f"missing or malformed {exc}", "a campaign spec") from None
+
+
+def _available_memory():
+    """Bytes of memory available now (Linux's MemAvailable, else the physical memory), None if unknown."""
+    import os
+
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def _check_batch_size(size, periods):
+    """``size`` flights of ``periods`` periods side by side: an integer >= 1 whose batch fits in half the memory."""
+    from numbers import Integral
+
+    from quadsym.campaign.batch import LOG_BYTES_PER_PERIOD
+
+    if isinstance(size, bool) or not isinstance(size, Integral) or size < 1:
+        raise ParameterError("batch_size", size, "an integer >= 1")
+    available = _available_memory()
+    per_flight = (periods + 1) * LOG_BYTES_PER_PERIOD
+    if available is not None and size * per_flight > available / 2:
+        largest = max(1, int(available / 2 // per_flight))
+        raise ParameterError("batch_size", size, f"an integer from 1 to {largest} (a batch of {periods}-period "
+                                                 f"flights must fit in half the {available / 2**30:.1f} GiB available)")
 
 
 def _effective_inertia(nominal, scales):
@@ -212,8 +271,31 @@ def _metrics(result, scenario):
     return out
 
 
+def _planned(spec, flight):
+    """Flight ``flight``'s draws (with the inertia flown) and ``simulate()``'s plant and disturbance arguments."""
+    if not 0 <= flight < spec.flights:
+        raise ParameterError("flight", flight, f"an index from 0 to {spec.flights - 1}")
+    drawn = draw_flight(spec.uncertainty, spec.seed, flight)
+    kwargs, inertia = flight_plant(spec, drawn)
+    drawn.update(inertia_x=inertia[0], inertia_y=inertia[1], inertia_z=inertia[2])
+    kwargs.update(rate=spec.rate, duration=spec.duration, mixer=spec.mixer, motor_lag=spec.motor_lag)
+    return drawn, kwargs
+
+
+def _record(spec, flight, drawn, result):
+    """The record of a flown flight; ``result`` None: the flight-mode machine refused a position that is not
+    finite (the state blew up), a ``diverged`` flight with NaN metrics."""
+    if result is None:
+        nan = math.nan
+        return {"flight": int(flight), **drawn, **{name: nan for name in METRICS}, "landing_x": nan,
+                "landing_y": nan, "landed": False, "failed": True, "failure": "diverged", "sim_time_s": nan}
+    failed, kind = classify_flight(result, spec.tilt_margin, spec.error_bound)
+    return {"flight": int(flight), **drawn, **_metrics(result, spec.scenario), "failed": bool(failed),
+            "failure": kind or "none", "sim_time_s": float(result.t[-1])}
+
+
 def fly_flight(spec, flight, keep=False):
-    """Fly flight ``flight`` of the campaign ``spec``.
+    """Fly flight ``flight`` of the campaign ``spec`` alone (``simulate()``).
 
     Parameters
     ----------
@@ -236,31 +318,31 @@ def fly_flight(spec, flight, keep=False):
     """
     from quadsym.missions.mission import simulate
 
-    if not 0 <= flight < spec.flights:
-        raise ParameterError("flight", flight, f"an index from 0 to {spec.flights - 1}")
-    drawn = draw_flight(spec.uncertainty, spec.seed, flight)
-    kwargs, inertia = flight_plant(spec, drawn)
-    drawn.update(inertia_x=inertia[0], inertia_y=inertia[1], inertia_z=inertia[2])
+    drawn, kwargs = _planned(spec, flight)
     try:
         with np.errstate(all="ignore"):
-            result = simulate(spec.design, spec.scenario, spec.controller, rate=spec.rate, duration=spec.duration,
-                              mixer=spec.mixer, motor_lag=spec.motor_lag, **kwargs)
+            result = simulate(spec.design, spec.scenario, spec.controller, **kwargs)
     except ParameterError as exc:
         if exc.parameter != "position":  # not the flight-mode machine refusing a position that is not finite
             raise
-        # the state blew up: the machine refuses the position and the flight ends there
-        nan = math.nan
-        record = {"flight": int(flight), **drawn, **{name: nan for name in METRICS}, "landing_x": nan,
-                  "landing_y": nan, "landed": False, "failed": True, "failure": "diverged", "sim_time_s": nan}
-        return (record, None) if keep else record
-    failed, kind = classify_flight(result, spec.tilt_margin, spec.error_bound)
-    record = {"flight": int(flight), **drawn, **_metrics(result, spec.scenario), "failed": bool(failed),
-              "failure": kind or "none", "sim_time_s": float(result.t[-1])}
+        result = None  # the state blew up: the machine refuses the position and the flight ends there
+    record = _record(spec, flight, drawn, result)
     return (record, result) if keep else record
 
 
+def _fly_together(spec, flights):
+    """Flights ``flights`` of ``spec`` flown side by side (``quadsym.campaign.batch``): their records."""
+    from quadsym.campaign.batch import fly_missions
+    from quadsym.missions.mission import plan_mission
+
+    planned = [_planned(spec, int(k)) for k in flights]
+    missions = [plan_mission(spec.design, spec.scenario, spec.controller, **kwargs) for _, kwargs in planned]
+    results = fly_missions(missions)
+    return [_record(spec, int(k), drawn, result) for k, (drawn, _), result in zip(flights, planned, results)]
+
+
 def fly_batch(spec, flights):
-    """Fly several flights of ``spec``, one after the other (the task of a worker).
+    """Fly several flights of ``spec`` (the task of a worker): ``spec.batch_size`` at a time side by side.
 
     Parameters
     ----------
@@ -272,9 +354,12 @@ def fly_batch(spec, flights):
     Returns
     -------
     list of dict
-        Their records (:func:`fly_flight`), in the order given.
+        Their records (those of :func:`fly_flight`, to rounding), in the order given.
     """
-    return [fly_flight(spec, int(k)) for k in flights]
+    flights = [int(k) for k in flights]
+    size = spec.batch_size
+    return [record for start in range(0, len(flights), size)
+            for record in _fly_together(spec, flights[start:start + size])]
 
 
 def nominal_spec(spec):

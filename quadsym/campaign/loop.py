@@ -26,7 +26,7 @@ from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, REFERENCE_SIZ
 from quadsym.sim.plant import STATE_SIZE, rk4_with_ground
 from quadsym.sim.run_loop import cached_run
 
-__all__ = ["PLANT_PARAMETERS", "plant_parameter_vector", "CampaignLoop"]
+__all__ = ["PLANT_PARAMETERS", "plant_parameter_vector", "CampaignLoop", "batch_run", "same_controller"]
 
 #: The plant constants that are run-time inputs, in the order of the parameter vector.
 PLANT_PARAMETERS = ("mass", "inertia_x", "inertia_y", "inertia_z", "arm_length", "thrust_factor", "drag_factor",
@@ -35,6 +35,7 @@ PLANT_PARAMETERS = ("mass", "inertia_x", "inertia_y", "inertia_z", "arm_length",
 _FUNCTIONS = {}
 _RUNNERS = {}
 _LAST = {}
+_MAPS = {}
 
 
 def plant_parameter_vector(cfg):
@@ -140,6 +141,56 @@ def _runner(cfg, periods, compiled):
                            [states, commands])
 
     return cached_run(_RUNNERS, _LAST, cfg, periods, compiled, lambda: _controller_key(cfg), "campaign", build)
+
+
+def same_controller(a, b):
+    """Whether the loop configs ``a`` and ``b`` fly the same compiled controller (their plants may differ).
+
+    Parameters
+    ----------
+    a, b : LoopConfig
+        Two loops.
+
+    Returns
+    -------
+    bool
+        True when one compiled run of :class:`CampaignLoop` flies both.
+    """
+    return a is b or _controller_key(a) == _controller_key(b)
+
+
+def batch_run(cfg, periods, flights, compiled=True):
+    """The ``periods``-period run of ``cfg``'s controller mapped over ``flights`` flights: one call flies them all.
+
+    The K-period run of :class:`CampaignLoop` (compiled once, cached on disk) is called once per flight
+    inside CasADi's ``map``, so each flight has the numbers it has when flown alone.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop (its controller; the plants are inputs).
+    periods : int
+        K, outer periods of the run (>= 1).
+    flights : int
+        B, flights flown together (>= 1).
+    compiled : bool
+        Compile to C (cached on disk) when a compiler is available.
+
+    Returns
+    -------
+    casadi.Function
+        ``(s0, refs, noise, dropped, motors, force, p) -> (states, commands)``, each input and output of
+        the run with its B flights side by side: (31, B), (9, K B), (6, K B), (1, K B), (1, K B),
+        (3, K B), (13, B) -> (31, K B), (5, K B); as C-ordered NumPy arrays (B, 31), (B, K, 9) and so on.
+    """
+    run = _runner(cfg, int(periods), compiled)
+    key = (id(run), int(flights))
+    hit = _MAPS.get(key)
+    if hit is None or hit[0] is not run:
+        if len(_MAPS) > 64:
+            _MAPS.clear()
+        hit = _MAPS[key] = (run, run.map(int(flights)))
+    return hit[1]
 
 
 class CampaignLoop:

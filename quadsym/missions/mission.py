@@ -30,7 +30,7 @@ from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE, LoopConfig
 from quadsym.sim.plant import STATE_SIZE, hover_state
 from quadsym.sim.run_loop import initial_loop_state, prepare_loop, previous_reference, run_loop
 
-__all__ = ["TRACK_START", "SimulationResult", "simulate"]
+__all__ = ["TRACK_START", "Mission", "SimulationResult", "plan_mission", "simulate"]
 
 #: Time at which PATH_TRACK starts in a mission (s): "the flight time is exactly 10 s" (Sec. 8.1).
 TRACK_START = 10.0
@@ -102,7 +102,7 @@ def _reference_rows(setpoints):
 
 
 @dataclass
-class _Mission:
+class Mission:
     """What the set-up decides: the loop, the machine, the schedule and the disturbances."""
 
     cfg: LoopConfig
@@ -185,7 +185,7 @@ def _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, 
     x0 = hover_state(design.vehicle, (0.0, 0.0, 0.0))
     x0[12:16] = 0.0
     fsm.command(Command.TAKEOFF, 0.0, x0[0:3])
-    return _Mission(cfg=cfg, fsm=fsm, controller=controller, total=total, period=1.0 / rate,
+    return Mission(cfg=cfg, fsm=fsm, controller=controller, total=total, period=1.0 / rate,
                     periods_per_chunk=periods_per_chunk, track_start=track_start, land_at=land_at,
                     end=track_start + path, duration=duration, noise=noise, dropped=dropped, force=force, x0=x0,
                     c_controller=c_controller)
@@ -386,6 +386,31 @@ def _next_stretch(mission, log, s, k, ticked, compiled, lookahead):
     return states[kept - 1].copy(), kept, ticked
 
 
+def plan_mission(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
+                 drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, chunk=0.1,
+                 track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate", backend="python",
+                 faults=None, loop=None, start=None):
+    """What :func:`simulate` decides before it flies: the options checked, the schedule, the disturbances drawn.
+
+    The parameters are :func:`simulate`'s (``compiled`` and ``lookahead`` aside). A batch of flights
+    (``quadsym.campaign.batch``) flies the missions this plans, with the same disturbances.
+
+    Returns
+    -------
+    Mission
+        ``cfg`` (the loop), ``fsm`` (the flight-mode machine, after the Take-off command), ``total``
+        (outer periods), ``period`` (s), ``periods_per_chunk``, ``track_start``, ``land_at``, ``end``
+        and ``duration`` (s), ``noise`` (total, 6), ``dropped`` (total,), ``force`` (total, 3), ``x0``
+        (16,) and ``loop`` (the runner of the compiled chunks).
+    """
+    loop_options = dict(inner_rate=inner_rate, mixer=mixer, motor_lag=motor_lag, tilt_limit=tilt_limit,
+                        reference_jumps=reference_jumps, faults=faults)
+    mission = _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, seed, loop_options, chunk,
+                      track_start, backend)
+    _place(mission, loop, start)
+    return mission
+
+
 def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=None, noise_std=0.0,
              drop_rate=0.0, seed=0, mixer="exact", motor_lag=True, inner_rate=500.0, compiled=True,
              chunk=0.1, track_start=TRACK_START, tilt_limit=math.pi / 6, reference_jumps="compensate",
@@ -463,7 +488,7 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
                         reference_jumps=reference_jumps, faults=faults)
     mission = _set_up(design, scenario, controller, rate, duration, noise_std, drop_rate, seed, loop_options, chunk,
                       track_start, backend)
-    _place(mission, loop, start)
+    _place(mission, loop, start)  # plan_mission's two steps
     _prepare(mission, compiled)
     start = time.perf_counter()
     log = _FlightLog(mission.x0)

@@ -1,0 +1,162 @@
+"""Flights of one scenario and design flown together: one compiled call per chunk for the whole batch.
+
+:func:`fly_missions` takes B missions planned by
+``quadsym.missions.mission.plan_mission`` (each its own plant, faults, noise,
+packet loss, wind and start) and flies them side by side: at every chunk start
+the flight-mode machines of the batch (``quadsym.sim.fsm_batch``) take the
+mission's commands and update, each flight in its own mode, then one call of
+the campaign's compiled K-period loop mapped over the batch
+(``quadsym.campaign.loop.batch_run``) flies the chunk of every flight. Each
+flight's numbers are those of ``simulate()`` with the same plan
+(``tests/test_batch.py``); only what the metrics and the failure
+classification read is logged (position, vertical speed, roll, pitch, whether
+the state is finite, the reference position and the mode).
+"""
+
+import numpy as np
+
+from quadsym.common.errors import ParameterError
+
+__all__ = ["LOG_BYTES_PER_PERIOD", "fly_missions"]
+
+#: Bytes a batch holds per flight and outer period: its log (10 floats and a mode), its disturbances
+#: (noise 6, dropped 1, force 3) and the chunk's buffers: the batch size's memory bound is from it.
+LOG_BYTES_PER_PERIOD = 8 * (10 + 10) + 1
+
+# columns of the log
+_POSITION, _VZ, _TILT, _FINITE, _REFERENCE = slice(0, 3), 3, slice(4, 6), 6, slice(7, 10)
+
+
+def _check(missions):
+    from quadsym.campaign.loop import CampaignLoop, same_controller
+
+    first = missions[0]
+    for m in missions:
+        if not isinstance(m.loop, CampaignLoop) or m.c_controller is not None:
+            raise ParameterError("missions", "a mission without quadsym.campaign.loop.CampaignLoop",
+                                 "missions planned with loop=CampaignLoop(...)")
+        same = (m.total, m.periods_per_chunk, m.period, m.track_start, m.land_at, m.end, m.duration,
+                m.controller, m.fsm.config, m.fsm.trajectory.__class__, m.fsm.trajectory.duration)
+        if same != (first.total, first.periods_per_chunk, first.period, first.track_start, first.land_at,
+                    first.end, first.duration, first.controller, first.fsm.config, first.fsm.trajectory.__class__,
+                    first.fsm.trajectory.duration) or not same_controller(m.cfg, first.cfg):
+            raise ParameterError("missions", "missions of different scenarios, designs or schedules",
+                                 "missions of one scenario, design, law and schedule")
+
+
+def _start_integrators(first, s, refs):
+    """Every flight's integrator where the PID equals the backstepping law (``simulate()``'s start)."""
+    from quadsym.sim.run_loop import previous_reference
+
+    lam = np.array([ax.lam for ax in first.cfg.design.axes.values()])
+    for b in range(len(s)):
+        e0 = refs[b, 0, 0:3] - s[b, 0:3]
+        s[b, 19:22] = -e0 / lam if first.controller == "pid" else 0.0
+        s[b, 28:31] = previous_reference(refs[b, 0], first.period)
+
+
+def _result(mission, log, modes, history):
+    """The SimulationResult of one flight from its log: the columns the metrics read, the rest 0 (or NaN
+    on the rows whose state was not finite)."""
+    from quadsym.missions.mission import SimulationResult
+    from quadsym.sim.fsm_batch import MODES
+
+    rows = len(log)
+    state = np.zeros((rows, 16))
+    state[~(log[:, _FINITE] > 0)] = np.nan
+    state[:, 0:3], state[:, 5], state[:, 6:8] = log[:, _POSITION], log[:, _VZ], log[:, _TILT]
+    reference = np.zeros((rows, 9))
+    reference[:, 0:3] = log[:, _REFERENCE]
+    names = np.array([m.name for m in MODES])
+    step = mission.periods_per_chunk
+    t = np.concatenate([np.zeros(1)] + [_times(mission, k, min(step, mission.total - k)) + mission.period
+                                        for k in range(0, mission.total, step)])
+    return SimulationResult(t=t, state=state, reference=reference, command=None, mode=list(names[modes]),
+                            track_window=(mission.track_start, min(mission.end, mission.duration)),
+                            config=mission.cfg, wall_time_s=0.0, transitions=list(history))
+
+
+def _times(mission, k, n):
+    """The chunk's period starts, as ``simulate()`` computes them."""
+    return k * mission.period + mission.period * np.arange(n)
+
+
+def fly_missions(missions, compiled=True):
+    """Fly planned missions together, each as ``simulate()`` flies it alone.
+
+    Parameters
+    ----------
+    missions : sequence of Mission
+        From ``quadsym.missions.mission.plan_mission`` with ``loop=CampaignLoop(...)``: one scenario,
+        design, law and schedule; each its own plant, faults, disturbances and start.
+    compiled : bool
+        Compile to C (cached on disk) when a compiler is available.
+
+    Returns
+    -------
+    list
+        Per mission, in order: a ``SimulationResult`` holding what the metrics read (``state`` columns
+        0-2, 5, 6, 7 and whether each row was finite; ``reference`` columns 0-2; ``mode``, ``t``,
+        ``transitions``), or None where the flight-mode machine met a position that is not finite (the
+        flight ended there: ``simulate()`` refuses it).
+    """
+    from quadsym.campaign.loop import batch_run, plant_parameter_vector
+    from quadsym.sim.buffers import evaluate
+    from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE
+    from quadsym.sim.fsm_batch import MODES, BatchMachine
+    from quadsym.sim.fsm import FlightMode
+    from quadsym.sim.run_loop import initial_loop_state
+
+    missions = list(missions)
+    if not missions:
+        return []
+    _check(missions)
+    first, b = missions[0], len(missions)
+    total, step, period = first.total, first.periods_per_chunk, first.period
+    dropped = np.stack([m.dropped for m in missions])
+    noise = np.stack([m.noise for m in missions])
+    force = np.stack([m.force + m.loop.wind for m in missions])
+    p = np.stack([plant_parameter_vector(m.cfg) for m in missions])
+    x0 = np.stack([m.x0 for m in missions])
+    s = np.stack([initial_loop_state(m.cfg, m.x0, np.zeros(3)) for m in missions])
+    machine = BatchMachine(b, first.fsm.config, first.fsm.trajectory)
+    everyone = np.ones(b, bool)
+    machine.takeoff(everyone, 0.0, x0[:, 0:3])
+    log = np.empty((b, total + 1, 10))
+    modes = np.empty((b, total + 1), np.int8)
+    log[:, 0, _POSITION], log[:, 0, _VZ], log[:, 0, _TILT] = x0[:, 0:3], x0[:, 5], x0[:, 6:8]
+    log[:, 0, _FINITE] = np.isfinite(x0).all(axis=1)
+    log[:, 0, _REFERENCE] = x0[:, 0:3]  # the IDLE reference at the start, placed where the vehicle stands
+    hover, tracking = MODES.index(FlightMode.HOVER), MODES.index(FlightMode.PATH_TRACK)
+    alive, track_started = everyone.copy(), np.zeros(b, bool)
+    with np.errstate(all="ignore"):
+        for k in range(0, total, step):
+            n, t = min(step, total - k), k * period
+            fresh = dropped[:, k] == 0.0
+            position = np.where(fresh[:, None], s[:, 0:3], s[:, 22:25])
+            alive &= np.isfinite(position).all(axis=1)  # simulate() refuses the position: the flight ends
+            if t >= first.track_start - 1e-9:
+                asked = alive & ~track_started & (machine.mode == hover)
+                machine.track(asked, t, position)
+                track_started |= asked
+            if t >= first.land_at - 1e-9:
+                machine.safe_land(alive & ((machine.mode == hover) | (machine.mode == tracking)), t, position)
+            machine.update(alive, t, position, fresh)
+            times = _times(first, k, n)
+            both, motors = machine.setpoints(np.concatenate([times, times + period]))
+            refs, motors = np.ascontiguousarray(both[:, :n]), np.ascontiguousarray(motors[:, :n])
+            if k == 0:
+                _start_integrators(first, s, refs)
+            run = batch_run(first.cfg, n, b, compiled)
+            states, _ = evaluate(run, [s, refs, noise[:, k:k + n], dropped[:, k:k + n], motors, force[:, k:k + n], p],
+                                 [(b, n, LOOP_STATE_SIZE), (b, n, COMMAND_SIZE)])
+            rows = slice(k + 1, k + 1 + n)
+            log[:, rows, _POSITION], log[:, rows, _VZ] = states[:, :, 0:3], states[:, :, 5]
+            log[:, rows, _TILT] = states[:, :, 6:8]
+            log[:, rows, _FINITE] = np.isfinite(states[:, :, 0:16]).all(axis=2)
+            log[:, rows, _REFERENCE] = both[:, n:, 0:3]
+            modes[:, rows] = machine.mode[:, None]
+            if k == 0:
+                modes[:, 0] = machine.mode
+            s = states[:, -1].copy()
+    return [_result(m, log[i], modes[i], machine.history[i]) if alive[i] else None for i, m in enumerate(missions)]
