@@ -97,3 +97,32 @@ def test_ramp_on_arrays_is_the_machines_ramp():
 def test_bad_batch_size_is_refused_naming_it(size):
     with pytest.raises(ValueError, match="batch_size"):
         CampaignSpec(DESIGN, 4, "figure8", batch_size=size)
+
+
+def test_campaign_records_are_the_same_for_any_workers_batch_size_and_dask():
+    from distributed import LocalCluster
+
+    from quadsym.campaign.flights import same_record
+    from quadsym.campaign.run import run_campaign
+
+    def spec(size):
+        return CampaignSpec(DESIGN, 9, "circle", seed=3, duration=11.0, uncertainty=_DISTURBED, batch_size=size)
+
+    alone = [fly_flight(spec(1), k) for k in range(9)]
+    runs = [run_campaign(spec(size), workers=workers, keep_worst=0) for workers, size in ((1, 9), (1, 2), (2, 4))]
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp", host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        runs.append(run_campaign(spec(3), scheduler=cluster.scheduler_address, keep_worst=0))
+    for run in runs:
+        _assert_same(run.records, alone)
+        assert all(same_record(a, b) for a, b in zip(run.records, runs[0].records))  # bit for bit across runs
+    assert runs[2].workers == 2
+
+
+@pytest.mark.parametrize("value", ["0", "-2", "2.5", "many", "1000000000"])
+def test_cli_refuses_a_bad_batch_size_with_one_line(value, capsys):
+    from quadsym.cli.main import main
+
+    assert main(["campaign", "--flights", "2", "--scenario", "hover", "--duration", "11", "--batch-size", value]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--batch-size" in err[0], err

@@ -16,15 +16,18 @@ the state is finite, the reference position and the mode).
 import numpy as np
 
 from quadsym.common.errors import ParameterError
+from quadsym.sim.fsm import FlightMode
 
 __all__ = ["LOG_BYTES_PER_PERIOD", "fly_missions"]
 
 #: Bytes a batch holds per flight and outer period: its log (10 floats and a mode), its disturbances
 #: (noise 6, dropped 1, force 3) and the chunk's buffers: the batch size's memory bound is from it.
-LOG_BYTES_PER_PERIOD = 8 * (10 + 10) + 1
+LOG_BYTES_PER_PERIOD = 8 * (12 + 10) + 1
 
-# columns of the log
-_POSITION, _VZ, _TILT, _FINITE, _REFERENCE = slice(0, 3), 3, slice(4, 6), 6, slice(7, 10)
+_NAMES = np.array([mode.name for mode in FlightMode])
+
+# columns of the log: the plant state's first 8 (position, velocity, roll, pitch), finite, reference position
+_STATE, _FINITE, _REFERENCE = slice(0, 8), 8, slice(9, 12)
 
 
 def _check(missions):
@@ -44,6 +47,18 @@ def _check(missions):
                                  "missions of one scenario, design, law and schedule")
 
 
+def _by_chunk(arrays, step):
+    """Per-flight arrays (total, ...) as one (chunks, B, step, ...) array: each chunk's inputs contiguous."""
+    total = len(arrays[0])
+    chunks = -(-total // step)
+    out = np.zeros((chunks, len(arrays), step, *arrays[0].shape[1:]))
+    for b, a in enumerate(arrays):
+        flat = out[:, b].reshape(chunks * step, *a.shape[1:])
+        flat[:total] = a
+        out[:, b] = flat.reshape(chunks, step, *a.shape[1:])
+    return out
+
+
 def _start_integrators(first, s, refs):
     """Every flight's integrator where the PID equals the backstepping law (``simulate()``'s start)."""
     from quadsym.sim.run_loop import previous_reference
@@ -55,25 +70,27 @@ def _start_integrators(first, s, refs):
         s[b, 28:31] = previous_reference(refs[b, 0], first.period)
 
 
-def _result(mission, log, modes, history):
+def _result(mission, t, log, modes, history):
     """The SimulationResult of one flight from its log: the columns the metrics read, the rest 0 (or NaN
     on the rows whose state was not finite)."""
     from quadsym.missions.mission import SimulationResult
-    from quadsym.sim.fsm_batch import MODES
 
     rows = len(log)
     state = np.zeros((rows, 16))
     state[~(log[:, _FINITE] > 0)] = np.nan
-    state[:, 0:3], state[:, 5], state[:, 6:8] = log[:, _POSITION], log[:, _VZ], log[:, _TILT]
+    state[:, 0:8] = log[:, _STATE]
     reference = np.zeros((rows, 9))
     reference[:, 0:3] = log[:, _REFERENCE]
-    names = np.array([m.name for m in MODES])
-    step = mission.periods_per_chunk
-    t = np.concatenate([np.zeros(1)] + [_times(mission, k, min(step, mission.total - k)) + mission.period
-                                        for k in range(0, mission.total, step)])
-    return SimulationResult(t=t, state=state, reference=reference, command=None, mode=list(names[modes]),
+    return SimulationResult(t=t, state=state, reference=reference, command=None, mode=_NAMES[modes].tolist(),
                             track_window=(mission.track_start, min(mission.end, mission.duration)),
                             config=mission.cfg, wall_time_s=0.0, transitions=list(history))
+
+
+def _sample_times(mission):
+    """The times of a flight's samples, as ``simulate()`` logs them (chunk by chunk)."""
+    step = mission.periods_per_chunk
+    return np.concatenate([np.zeros(1)] + [_times(mission, k, min(step, mission.total - k)) + mission.period
+                                           for k in range(0, mission.total, step)])
 
 
 def _times(mission, k, n):
@@ -96,7 +113,7 @@ def fly_missions(missions, compiled=True):
     -------
     list
         Per mission, in order: a ``SimulationResult`` holding what the metrics read (``state`` columns
-        0-2, 5, 6, 7 and whether each row was finite; ``reference`` columns 0-2; ``mode``, ``t``,
+        0-7 and whether each row was finite; ``reference`` columns 0-2; ``mode``, ``t``,
         ``transitions``), or None where the flight-mode machine met a position that is not finite (the
         flight ended there: ``simulate()`` refuses it).
     """
@@ -104,7 +121,6 @@ def fly_missions(missions, compiled=True):
     from quadsym.sim.buffers import evaluate
     from quadsym.sim.closed_loop import COMMAND_SIZE, LOOP_STATE_SIZE
     from quadsym.sim.fsm_batch import MODES, BatchMachine
-    from quadsym.sim.fsm import FlightMode
     from quadsym.sim.run_loop import initial_loop_state
 
     missions = list(missions)
@@ -113,18 +129,18 @@ def fly_missions(missions, compiled=True):
     _check(missions)
     first, b = missions[0], len(missions)
     total, step, period = first.total, first.periods_per_chunk, first.period
-    dropped = np.stack([m.dropped for m in missions])
-    noise = np.stack([m.noise for m in missions])
-    force = np.stack([m.force + m.loop.wind for m in missions])
+    dropped = _by_chunk([m.dropped for m in missions], step)
+    noise = _by_chunk([m.noise for m in missions], step)
+    force = _by_chunk([m.force + m.loop.wind for m in missions], step)
     p = np.stack([plant_parameter_vector(m.cfg) for m in missions])
     x0 = np.stack([m.x0 for m in missions])
     s = np.stack([initial_loop_state(m.cfg, m.x0, np.zeros(3)) for m in missions])
     machine = BatchMachine(b, first.fsm.config, first.fsm.trajectory)
     everyone = np.ones(b, bool)
     machine.takeoff(everyone, 0.0, x0[:, 0:3])
-    log = np.empty((b, total + 1, 10))
+    log = np.empty((b, total + 1, 12))
     modes = np.empty((b, total + 1), np.int8)
-    log[:, 0, _POSITION], log[:, 0, _VZ], log[:, 0, _TILT] = x0[:, 0:3], x0[:, 5], x0[:, 6:8]
+    log[:, 0, _STATE] = x0[:, _STATE]
     log[:, 0, _FINITE] = np.isfinite(x0).all(axis=1)
     log[:, 0, _REFERENCE] = x0[:, 0:3]  # the IDLE reference at the start, placed where the vehicle stands
     hover, tracking = MODES.index(FlightMode.HOVER), MODES.index(FlightMode.PATH_TRACK)
@@ -132,7 +148,8 @@ def fly_missions(missions, compiled=True):
     with np.errstate(all="ignore"):
         for k in range(0, total, step):
             n, t = min(step, total - k), k * period
-            fresh = dropped[:, k] == 0.0
+            c = k // step
+            fresh = dropped[c, :, 0] == 0.0
             position = np.where(fresh[:, None], s[:, 0:3], s[:, 22:25])
             alive &= np.isfinite(position).all(axis=1)  # simulate() refuses the position: the flight ends
             if t >= first.track_start - 1e-9:
@@ -148,15 +165,17 @@ def fly_missions(missions, compiled=True):
             if k == 0:
                 _start_integrators(first, s, refs)
             run = batch_run(first.cfg, n, b, compiled)
-            states, _ = evaluate(run, [s, refs, noise[:, k:k + n], dropped[:, k:k + n], motors, force[:, k:k + n], p],
+            chunk = [a[c] if n == step else a[c, :, :n] for a in (noise, dropped, force)]
+            states, _ = evaluate(run, [s, refs, chunk[0], chunk[1], motors, chunk[2], p],
                                  [(b, n, LOOP_STATE_SIZE), (b, n, COMMAND_SIZE)])
             rows = slice(k + 1, k + 1 + n)
-            log[:, rows, _POSITION], log[:, rows, _VZ] = states[:, :, 0:3], states[:, :, 5]
-            log[:, rows, _TILT] = states[:, :, 6:8]
+            log[:, rows, _STATE] = states[:, :, _STATE]
             log[:, rows, _FINITE] = np.isfinite(states[:, :, 0:16]).all(axis=2)
             log[:, rows, _REFERENCE] = both[:, n:, 0:3]
             modes[:, rows] = machine.mode[:, None]
             if k == 0:
                 modes[:, 0] = machine.mode
             s = states[:, -1].copy()
-    return [_result(m, log[i], modes[i], machine.history[i]) if alive[i] else None for i, m in enumerate(missions)]
+    t = _sample_times(first)
+    return [_result(m, t, log[i], modes[i], machine.history[i]) if alive[i] else None
+            for i, m in enumerate(missions)]

@@ -7,7 +7,7 @@ order, so the result depends on the spec alone, not on who flew what: flight
 ``k`` draws from ``SeedSequence(seed, spawn_key=(k,))``. The worst flights are
 re-flown afterwards, by their index, to keep their paths.
 
-- ``workers = 1`` (and no scheduler): this process, one flight after another.
+- ``workers = 1`` (and no scheduler): this process, ``spec.batch_size`` flights at a time side by side.
 - ``workers > 1``: a ``concurrent.futures.ProcessPoolExecutor`` with the
   ``spawn`` start method (safe with CasADi and threads; each worker imports
   quadsym and loads the compiled loop once, from the disk cache the parent
@@ -70,9 +70,9 @@ class CampaignResult:
         return {name: np.array([r[name] for r in self.records]) for name in names}
 
 
-def _batches(n, parts):
-    """Flight indices in ``parts`` or more contiguous batches, at most 64 flights each."""
-    size = max(1, min(64, math.ceil(n / max(1, parts))))
+def _batches(n, parts, largest=64):
+    """Flight indices in ``parts`` or more contiguous batches, at most ``largest`` flights each."""
+    size = max(1, min(largest, math.ceil(n / max(1, parts))))
     return [list(range(start, min(n, start + size))) for start in range(0, n, size)]
 
 
@@ -84,12 +84,12 @@ def _warm_up(spec):
 
 
 def _serial(spec, progress):
-    from quadsym.campaign.flights import fly_flight
+    from quadsym.campaign.flights import fly_batch
 
     records = []
-    for k in range(spec.flights):
-        records.append(fly_flight(spec, k))
-        progress(1)
+    for batch in _batches(spec.flights, 1, spec.batch_size):
+        records.extend(fly_batch(spec, batch))
+        progress(len(batch))
     return records
 
 
@@ -102,7 +102,7 @@ def _processes(spec, workers, progress):
     records = []
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-        futures = [pool.submit(fly_batch, spec, batch) for batch in _batches(spec.flights, 4 * workers)]
+        futures = [pool.submit(fly_batch, spec, batch) for batch in _batches(spec.flights, 4 * workers, spec.batch_size)]
         for future in as_completed(futures):
             done = future.result()
             records.extend(done)
@@ -123,7 +123,7 @@ def _dask(spec, scheduler, progress):
     with Client(scheduler, set_as_default=False) as client:
         workers = max(1, len(client.scheduler_info().get("workers", {})))
         futures = [client.submit(fly_batch, spec, batch, pure=False)
-                   for batch in _batches(spec.flights, 4 * workers)]
+                   for batch in _batches(spec.flights, 4 * workers, spec.batch_size)]
         for future in futures:  # in order: the progress lags the fastest worker by a batch at most
             done = future.result()
             records.extend(done)

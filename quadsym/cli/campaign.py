@@ -27,6 +27,8 @@ def _arguments(parser):
     parser.add_argument("--uncertainty", metavar="FILE", help="distributions (TOML), see quadsym.campaign.uncertainty")
     parser.add_argument("--seed", type=int, default=0, help="seed of the campaign (flight k: SeedSequence(S).spawn)")
     parser.add_argument("--workers", type=int, metavar="W", help="local processes (default: every core)")
+    parser.add_argument("--batch-size", type=int, metavar="B",
+                        help="flights a worker flies side by side, one compiled call per chunk (default 128)")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="fly on a Dask distributed cluster (tcp://HOST:PORT)")
     parser.add_argument("--worst", type=int, default=5, metavar="K", help="worst flights re-flown and kept whole")
     parser.add_argument("--tilt-margin", default="0.0872664626", metavar="RAD",
@@ -41,7 +43,7 @@ def _arguments(parser):
 
 def _spec(args):
     """The campaign the options describe."""
-    from quadsym.campaign.flights import CampaignSpec
+    from quadsym.campaign.flights import DEFAULT_BATCH_SIZE, CampaignSpec
     from quadsym.campaign.uncertainty import DEFAULT_UNCERTAINTY, load_uncertainty
     from quadsym.missions.mission import TRACK_START
 
@@ -60,8 +62,17 @@ def _spec(args):
         if value <= 0:
             raise ParameterError(option, value, f"a number > 0 ({unit})")
     uncertainty = DEFAULT_UNCERTAINTY if args.uncertainty is None else load_uncertainty(args.uncertainty)
-    return CampaignSpec(design_from_args(args), args.flights, args.scenario, args.controller, args.seed, uncertainty,
-                        outer_rate(args.rate), duration, tilt_margin=margin, error_bound=bound)
+    batch_size = DEFAULT_BATCH_SIZE if args.batch_size is None else args.batch_size
+    if batch_size < 1:
+        raise ParameterError("--batch-size", batch_size, "an integer >= 1")
+    try:
+        return CampaignSpec(design_from_args(args), args.flights, args.scenario, args.controller, args.seed,
+                            uncertainty, outer_rate(args.rate), duration, tilt_margin=margin, error_bound=bound,
+                            batch_size=batch_size)
+    except ParameterError as exc:
+        if exc.parameter != "batch_size":
+            raise
+        raise ParameterError("--batch-size", exc.value, exc.allowed) from None
 
 
 def _replay(args):

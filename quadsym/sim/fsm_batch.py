@@ -25,6 +25,7 @@ _IDLE, _TAKEOFF, _HOVER, _PATH_TRACK, _LAND_SAFE, _LAND_EMERGENCY = (MODES.index
     FlightMode.IDLE, FlightMode.TAKEOFF, FlightMode.HOVER, FlightMode.PATH_TRACK, FlightMode.LAND_SAFE,
     FlightMode.LAND_EMERGENCY))
 _FLYING = (_TAKEOFF, _HOVER, _PATH_TRACK)
+_LANDING = (_LAND_SAFE, _LAND_EMERGENCY)
 
 
 def ramp(elapsed, distance, speed, accel, stop):
@@ -121,7 +122,9 @@ class BatchMachine:
             self._hover_point[mask] = hover_point[mask] if np.ndim(hover_point) == 2 else hover_point
 
     def _is(self, *modes):
-        return np.isin(self.mode, modes)
+        table = np.zeros(len(MODES), bool)
+        table[list(modes)] = True
+        return table[self.mode]
 
     def takeoff(self, mask, t, position):
         """The Take-off command to the flights of ``mask`` (accepted in IDLE) at ``t`` from ``position`` (B, 3)."""
@@ -179,7 +182,7 @@ class BatchMachine:
         tracking = rest & (self.mode == _PATH_TRACK)
         duration = self.trajectory.duration if self.trajectory is not None else math.inf
         finished = tracking & (t - self._mode_t >= duration) if math.isfinite(duration) else tracking & False
-        landed = rest & self._is(_LAND_SAFE, _LAND_EMERGENCY) & (z <= cfg.landed_altitude)
+        landed = rest & self._is(*_LANDING) & (z <= cfg.landed_altitude)
         self._switch(reached, t, _HOVER, "altitude reached", hover_point=np.asarray(cfg.hover_point, dtype=float))
         if finished.any():
             end = np.asarray(self.trajectory.evaluate(duration)[0], dtype=float).reshape(3)
