@@ -4,7 +4,7 @@ import ast
 from pathlib import Path
 
 MISSION = Path(__file__).resolve().parents[1] / "quadsym" / "missions" / "mission.py"
-STEPS = ("_set_up", "_next_stretch", "_belief", "_fsm_tick", "setpoints", "_start_integrator", "fly", "append",
+STEPS = ("_set_up", "_next_stretch", "_belief", "_fsm_tick", "_setpoints", "_start_integrator", "fly", "append",
          "result")
 
 

@@ -39,8 +39,8 @@ class CampaignResult:
     ----------
     spec : CampaignSpec
         What was flown.
-    records : list of dict
-        One per flight, in flight order (``quadsym.campaign.flights.fly_flight``).
+    records : FlightTable
+        One per flight, in flight order (``quadsym.campaign.flights.fly_flight``); iterates dicts.
     summary : dict
         :func:`summarise` of the records.
     worst : dict
@@ -66,6 +66,8 @@ class CampaignResult:
         dict
             Column name -> array of one value per flight.
         """
+        if hasattr(self.records, "columns"):  # a quadsym.campaign.files.FlightTable
+            return self.records.columns()
         names = list(self.records[0])
         return {name: np.array([r[name] for r in self.records]) for name in names}
 
@@ -83,23 +85,21 @@ def _warm_up(spec):
     fly_flight(nominal_spec(spec), 0)
 
 
-def _serial(spec, progress):
+def _serial(spec, progress, records):
     from quadsym.campaign.flights import fly_batch
 
-    records = []
     for batch in _batches(spec.flights, 1, spec.batch_size):
         records.extend(fly_batch(spec, batch))
         progress(len(batch))
     return records
 
 
-def _processes(spec, workers, progress):
+def _processes(spec, workers, progress, records):
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     from quadsym.campaign.flights import fly_batch
 
-    records = []
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
         futures = [pool.submit(fly_batch, spec, batch) for batch in _batches(spec.flights, 4 * workers, spec.batch_size)]
@@ -110,7 +110,7 @@ def _processes(spec, workers, progress):
     return records
 
 
-def _dask(spec, scheduler, progress):
+def _dask(spec, scheduler, progress, records):
     try:
         from distributed import Client
     except ImportError:
@@ -119,7 +119,6 @@ def _dask(spec, scheduler, progress):
 
     from quadsym.campaign.flights import fly_batch
 
-    records = []
     with Client(scheduler, set_as_default=False) as client:
         workers = max(1, len(client.scheduler_info().get("workers", {})))
         futures = [client.submit(fly_batch, spec, batch, pure=False)
@@ -150,7 +149,9 @@ def worst_flights(records, count):
         error = r["max_error_m"] if math.isfinite(r["max_error_m"]) else math.inf
         return (not r["failed"], -error, r["flight"])
 
-    return [r["flight"] for r in sorted(records, key=badness)[:count]]
+    import heapq
+
+    return [r["flight"] for r in heapq.nsmallest(count, records, key=badness)]  # sorted()[:count], in O(count) memory
 
 
 def summarise(spec, records, confidence=0.95):
@@ -183,7 +184,8 @@ def summarise(spec, records, confidence=0.95):
     for r in records:
         if r["failed"]:
             kinds[r["failure"]] = kinds.get(r["failure"], 0) + 1
-    by_index = {r["flight"]: r for r in records}
+    worst = worst_flights(records, 10)
+    by_index = {r["flight"]: r for r in records if r["flight"] in worst}
     return {
         "flights": n, "successes": successes, "success_rate": successes / n, "confidence": confidence,
         "clopper_pearson": list(binomial_interval(successes, n, confidence, "clopper-pearson")),
@@ -192,11 +194,11 @@ def summarise(spec, records, confidence=0.95):
         "failures": dict(sorted(kinds.items())),
         "metrics": {name: {"unit": unit, **quantiles([r[name] for r in records])} for name, unit in METRICS.items()},
         "worst": [{"flight": k, "seed": by_index[k]["seed"], "failure": by_index[k]["failure"],
-                   "max_error_m": by_index[k]["max_error_m"]} for k in worst_flights(records, 10)],
+                   "max_error_m": by_index[k]["max_error_m"]} for k in worst],
     }
 
 
-def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5):
+def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5, table=None):
     """Fly every flight of ``spec`` and summarise them.
 
     Parameters
@@ -211,6 +213,9 @@ def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5):
         ``progress(n)`` after every ``n`` flights done (a progress bar's ``update``).
     keep_worst : int
         How many of the worst flights to re-fly and keep whole (>= 0).
+    table : FlightTable, optional
+        Where the records go as the batches come (``quadsym.campaign.files.FlightTable``: given a
+        directory, it writes them there and keeps only the summary's columns). Default: a table in memory.
 
     Returns
     -------
@@ -227,18 +232,21 @@ def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5):
         raise ParameterError("keep_worst", keep_worst, "an integer >= 0")
     if scheduler is not None and (not isinstance(scheduler, str) or "://" not in scheduler):
         raise ParameterError("scheduler", scheduler, "an address such as tcp://127.0.0.1:8786")
+    from quadsym.campaign.files import FlightTable
+
     progress = progress or (lambda n: None)
+    records = FlightTable() if table is None else table
     start = time.perf_counter()
     if scheduler is not None:
-        records, workers = _dask(spec, scheduler, progress)
+        _, workers = _dask(spec, scheduler, progress, records)
     elif workers > 1 and spec.flights > 1:
         _warm_up(spec)
-        records = _processes(spec, min(workers, spec.flights), progress)
+        _processes(spec, min(workers, spec.flights), progress, records)
     else:
-        records = _serial(spec, progress)
+        _serial(spec, progress, records)
         workers = 1
     wall = time.perf_counter() - start
-    records.sort(key=lambda r: r["flight"])
+    records.sort()
     worst = {k: fly_flight(spec, k, keep=True)[1] for k in worst_flights(records, keep_worst)}
     worst = {k: flight for k, flight in worst.items() if flight is not None}  # a diverged flight has no path
     return CampaignResult(spec, records, summarise(spec, records), worst, wall, workers)

@@ -150,17 +150,29 @@ def _run(args):
             bar = tqdm(total=spec.flights, unit="flight", file=sys.stderr)
         except ImportError:
             pass
-    try:
-        result = run_campaign(spec, workers=workers, scheduler=args.scheduler, keep_worst=args.worst,
-                              progress=bar.update if bar is not None else None)
-    finally:
-        if bar is not None:
-            bar.close()
-    paths = {}
-    if args.out is not None:
-        from quadsym.campaign.files import write_campaign
 
-        paths = write_staged(args.out, args.force, lambda d: write_campaign(result, d))
+    def fly(table):
+        try:
+            return run_campaign(spec, workers=workers, scheduler=args.scheduler, keep_worst=args.worst,
+                                progress=bar.update if bar is not None else None, table=table)
+        finally:
+            if bar is not None:
+                bar.close()
+
+    paths = {}
+    if args.out is None:
+        result = fly(None)
+    else:
+        from quadsym.campaign.files import FlightTable, write_campaign
+
+        flown = {}
+
+        def write(directory):  # the table is written into the staging directory as the batches come
+            flown["result"] = fly(FlightTable(directory))
+            return write_campaign(flown["result"], directory)
+
+        paths = write_staged(args.out, args.force, write)
+        result = flown["result"]
     s = result.summary
     sim_seconds = sum(r["sim_time_s"] for r in result.records if r["sim_time_s"] == r["sim_time_s"])  # not NaN
     report = {**s, "wall_time_s": result.wall_time_s, "workers": result.workers,

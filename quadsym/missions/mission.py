@@ -349,6 +349,23 @@ def _fly_ahead(mission, s, refs, motors, k, compiled):
     return np.vstack([p[0] for p in parts]), np.vstack([p[1] for p in parts]), wall
 
 
+def _setpoints(fsm, times, period):
+    """The machine's references and motors at ``times``, and its references one period later (those logged
+    with each state): ``fsm.setpoints``, the take-off and landing ramps on arrays (``quadsym.sim.fsm_batch``)."""
+    from quadsym.sim.fsm import FlightMode
+
+    n = len(times)
+    both = np.concatenate([times, times + period])
+    if fsm.mode in (FlightMode.TAKEOFF, FlightMode.LAND_SAFE):  # fsm.setpoints evaluates these one time at a time
+        from quadsym.sim.fsm_batch import BatchMachine
+
+        refs, motors = BatchMachine.of(fsm).setpoints(both)
+        refs, motors = refs[0], motors[0]
+    else:
+        refs, motors = fsm.setpoints(both)
+    return refs[:n], motors[:n], refs[n:]
+
+
 def _next_stretch(mission, log, s, k, ticked, compiled, lookahead):
     """The mission's next stretch from period ``k``: tick the machine, take its setpoints, fly, log.
 
@@ -366,11 +383,10 @@ def _next_stretch(mission, log, s, k, ticked, compiled, lookahead):
         starts = list(range(k, _horizon(mission, k), mission.periods_per_chunk))
     times = np.concatenate([j * period + period * np.arange(min(mission.periods_per_chunk, mission.total - j))
                             for j in starts])
-    refs, motors = fsm.setpoints(times)
+    refs, motors, logged = _setpoints(fsm, times, period)
     if k == 0:
         _start_integrator(mission, s, refs)
         log.integrator.append(s[None, 19:22].copy())
-    logged, _ = fsm.setpoints(times + period)  # the reference at the time of each state logged
     mode = fsm.mode.name
     fly = _fly_chunk if len(starts) == 1 else _fly_ahead
     states, commands, _ = fly(mission, s, refs, motors, k, compiled)

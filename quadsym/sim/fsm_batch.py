@@ -110,6 +110,30 @@ class BatchMachine:
         self._hover_point = np.tile(np.asarray(config.hover_point, dtype=float), (n, 1))
         self._data_lost = np.zeros(n, bool)
 
+    @classmethod
+    def of(cls, machine):
+        """A batch of one holding a ``FlightModeMachine``'s fields now: its references on arrays.
+
+        Parameters
+        ----------
+        machine : FlightModeMachine
+            The machine (not changed).
+
+        Returns
+        -------
+        BatchMachine
+            B = 1, the same mode, anchor, hover point, positions and data-loss state.
+        """
+        batch = cls(1, machine.config, machine.trajectory)
+        batch.mode[0] = MODES.index(machine.mode)
+        batch._position[0] = machine._position
+        batch._last_fresh_t[0] = np.nan if machine._last_fresh_t is None else machine._last_fresh_t
+        batch._mode_t[0] = 0.0 if machine._mode_t is None else machine._mode_t
+        batch._anchor[0] = machine._anchor
+        batch._hover_point[0] = machine._hover_point
+        batch._data_lost[0] = machine._data_lost
+        return batch
+
     def _switch(self, mask, t, target, reason, anchor=None, hover_point=None):
         for k in np.flatnonzero(mask):
             self.history[k].append((t, MODES[self.mode[k]], MODES[target], reason))
