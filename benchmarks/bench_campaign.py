@@ -132,8 +132,9 @@ from crazyflow.sim import Sim
 batch, seconds = int(sys.argv[1]), float(sys.argv[2])
 sim = Sim(n_worlds=batch, n_drones=1, control=Control.state, freq=500, state_freq=100, device="cpu")
 sim.reset()
-cmd = np.zeros((batch, 1, 13))
+cmd = np.zeros((batch, 1, 16))  # 0.4.0: position, velocity, acceleration, quaternion (x, y, z, w), body rates
 cmd[..., 2] = 0.75
+cmd[..., 12] = 1.0
 per_control = sim.freq // sim.control_freq
 sim.state_control(cmd)
 sim.step(per_control)  # JIT compilation outside the timing
@@ -161,7 +162,7 @@ def _crazyflow(batch=1000, seconds=10.0):
                            capture_output=True, text=True)
             script = Path(tmp) / "flow.py"
             script.write_text(_CRAZYFLOW)
-            out = subprocess.run([str(python), str(script), str(batch), str(seconds)], check=True,
+            out = subprocess.run([str(python), str(script), str(batch), str(seconds)], check=True, cwd=tmp,
                                  capture_output=True, text=True, env={**os.environ, "JAX_PLATFORMS": "cpu"})
         except subprocess.CalledProcessError as exc:
             return {"error": (exc.stderr or "").strip().splitlines()[-1:] or [str(exc)]}
@@ -175,7 +176,8 @@ from quadsym.campaign.files import FlightTable
 from quadsym.campaign.flights import CampaignSpec
 from quadsym.campaign.run import run_campaign
 flights, workers, scenario = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
-spec = CampaignSpec(preset("ardrone2"), flights, scenario)
+duration = None if sys.argv[4] == "mission" else float(sys.argv[4])
+spec = CampaignSpec(preset("ardrone2"), flights, scenario, duration=duration)
 with tempfile.TemporaryDirectory() as tmp:
     start = time.perf_counter()
     result = run_campaign(spec, workers=workers, keep_worst=0, table=FlightTable(tmp))
@@ -188,11 +190,12 @@ print(json.dumps({"flights": flights, "wall_s": wall, "rate": sim / wall, "paren
 '''
 
 
-def _memory(counts, workers, scenario):
+def _memory(counts, workers, scenario, duration):
     """Wall time and peak resident memory of campaigns of each count of flights (a fresh process each)."""
     out = []
     for n in counts:
-        run = subprocess.run([sys.executable, "-c", _MEMORY, str(n), str(workers), scenario], check=True,
+        run = subprocess.run([sys.executable, "-c", _MEMORY, str(n), str(workers), scenario,
+                              "mission" if duration is None else str(duration)], check=True,
                              capture_output=True, text=True)
         out.append(json.loads(run.stdout.strip().splitlines()[-1]))
     return out
@@ -208,7 +211,13 @@ def main(argv=None):
                         help="install crazyflow 0.4.0 into a throwaway venv (PyPI) and measure its batched rate")
     parser.add_argument("--memory", metavar="N1,N2", help="also fly campaigns of N1 and N2 flights on 2 workers in "
                                                           "fresh processes: wall time and peak memory")
+    parser.add_argument("--memory-duration", type=float, metavar="S",
+                        help="simulated time of each --memory flight (s; default the whole mission): the table "
+                             "grows by a row a flight whatever its length")
+    parser.add_argument("--memory-only", action="store_true", help="only the --memory campaigns")
     args = parser.parse_args(argv)
+    if args.memory_only:
+        return _report_memory(args)
     design = preset("ardrone2")
     spec = CampaignSpec(design, args.flights, args.scenario, seed=0, batch_size=args.batch_size)
     few = CampaignSpec(design, max(2, args.flights // 8), args.scenario, seed=0, batch_size=args.batch_size)
@@ -257,9 +266,16 @@ def main(argv=None):
     else:
         print("  crazyflow: not measured (--with-crazyflow installs 0.4.0 into a throwaway venv)")
     if args.memory:
+        _report_memory(args)
+    return 0
+
+
+def _report_memory(args):
+    if args.memory:
         counts = [int(n) for n in args.memory.split(",")]
-        for m in _memory(counts, 2, args.scenario):
-            print(f"  {m['flights']:>7} flights on 2 workers, table written as it goes: {m['wall_s']:7.1f} s "
+        what = "whole missions" if args.memory_duration is None else f"{args.memory_duration:g} s"
+        for m in _memory(counts, 2, args.scenario, args.memory_duration):
+            print(f"  {m['flights']:>7} flights ({what}) on 2 workers, table written as it goes: {m['wall_s']:7.1f} s "
                   f"({m['rate']:.0f} simulated s/s), peak memory {m['parent_mb']:.0f} MB (parent), "
                   f"{m['worker_mb']:.0f} MB (largest worker)")
     return 0

@@ -81,7 +81,7 @@ def _result(mission, t, log, modes, history):
     state[:, 0:8] = log[:, _STATE]
     reference = np.zeros((rows, 9))
     reference[:, 0:3] = log[:, _REFERENCE]
-    return SimulationResult(t=t, state=state, reference=reference, command=None, mode=_NAMES[modes].tolist(),
+    return SimulationResult(t=t, state=state, reference=reference, command=None, mode=_NAMES[modes],
                             track_window=(mission.track_start, min(mission.end, mission.duration)),
                             config=mission.cfg, wall_time_s=0.0, transitions=list(history))
 
@@ -113,8 +113,8 @@ def fly_missions(missions, compiled=True):
     -------
     list
         Per mission, in order: a ``SimulationResult`` holding what the metrics read (``state`` columns
-        0-7 and whether each row was finite; ``reference`` columns 0-2; ``mode``, ``t``,
-        ``transitions``), or None where the flight-mode machine met a position that is not finite (the
+        0-7 and whether each row was finite; ``reference`` columns 0-2; ``mode`` as a NumPy array of
+        names, ``t``, ``transitions``), or None where the flight-mode machine met a position that is not finite (the
         flight ended there: ``simulate()`` refuses it).
     """
     from quadsym.campaign.loop import batch_run, plant_parameter_vector

@@ -258,11 +258,11 @@ def _metrics(result, scenario):
             m = {}
         end = result.state[-1]
         landed = bool(result.mode[-1] == "IDLE" and len(result.transitions) > 1)
-        modes = list(result.mode)
         landing = math.nan
-        if landed and "LAND_SAFE" in modes and modes.index("LAND_SAFE") > 0:
+        first_landing = np.flatnonzero(np.asarray(result.mode) == "LAND_SAFE")[:1] if landed else ()
+        if len(first_landing) and first_landing[0] > 0:
             # where it was meant to land: the hover point it held before the landing began
-            aim = result.reference[modes.index("LAND_SAFE") - 1, 0:2]
+            aim = result.reference[first_landing[0] - 1, 0:2]
             landing = float(np.linalg.norm(end[0:2] - aim))
     out = {key: float(m.get(key, math.nan)) for key in ("err_percent", "rms_error_m", "max_error_m", "max_tilt_rad")}
     if not math.isfinite(out["max_tilt_rad"]):
