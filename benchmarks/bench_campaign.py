@@ -175,30 +175,33 @@ from quadsym import preset
 from quadsym.campaign.files import FlightTable
 from quadsym.campaign.flights import CampaignSpec
 from quadsym.campaign.run import run_campaign
-flights, workers, scenario = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
-duration = None if sys.argv[4] == "mission" else float(sys.argv[4])
-spec = CampaignSpec(preset("ardrone2"), flights, scenario, duration=duration)
-with tempfile.TemporaryDirectory() as tmp:
-    start = time.perf_counter()
-    result = run_campaign(spec, workers=workers, keep_worst=0, table=FlightTable(tmp))
-    wall = time.perf_counter() - start
-    result.records.close()
-kb = lambda who: resource.getrusage(who).ru_maxrss
-sim = sum(r["sim_time_s"] for r in result.records if r["sim_time_s"] == r["sim_time_s"])
-print(json.dumps({"flights": flights, "wall_s": wall, "rate": sim / wall, "parent_mb": kb(resource.RUSAGE_SELF) / 1024,
-                  "worker_mb": kb(resource.RUSAGE_CHILDREN) / 1024}))
+if __name__ == "__main__":  # not in the spawned workers, which import this script
+    flights, workers, scenario = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
+    duration = None if sys.argv[4] == "mission" else float(sys.argv[4])
+    spec = CampaignSpec(preset("ardrone2"), flights, scenario, duration=duration)
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        result = run_campaign(spec, workers=workers, keep_worst=0, table=FlightTable(tmp))
+        wall = time.perf_counter() - start
+        result.records.close()
+    def kb(who):
+        return resource.getrusage(who).ru_maxrss
+    sim = sum(r["sim_time_s"] for r in result.records if r["sim_time_s"] == r["sim_time_s"])
+    print(json.dumps({"flights": flights, "wall_s": wall, "rate": sim / wall, "parent_mb": kb(resource.RUSAGE_SELF) / 1024,
+                      "worker_mb": kb(resource.RUSAGE_CHILDREN) / 1024}))
 '''
 
 
 def _memory(counts, workers, scenario, duration):
     """Wall time and peak resident memory of campaigns of each count of flights (a fresh process each)."""
-    out = []
-    for n in counts:
-        run = subprocess.run([sys.executable, "-c", _MEMORY, str(n), str(workers), scenario,
-                              "mission" if duration is None else str(duration)], check=True,
-                             capture_output=True, text=True)
-        out.append(json.loads(run.stdout.strip().splitlines()[-1]))
-    return out
+    with tempfile.TemporaryDirectory(prefix="campaign-memory-") as tmp:
+        script = Path(tmp) / "memory.py"  # a file, not -c: the spawned workers re-import their parent's main
+        script.write_text(_MEMORY)
+        for n in counts:
+            run = subprocess.run([sys.executable, str(script), str(n), str(workers), scenario,
+                                  "mission" if duration is None else str(duration)], check=True,
+                                 capture_output=True, text=True)
+            yield json.loads(run.stdout.strip().splitlines()[-1])
 
 
 def main(argv=None):
@@ -277,7 +280,7 @@ def _report_memory(args):
         for m in _memory(counts, 2, args.scenario, args.memory_duration):
             print(f"  {m['flights']:>7} flights ({what}) on 2 workers, table written as it goes: {m['wall_s']:7.1f} s "
                   f"({m['rate']:.0f} simulated s/s), peak memory {m['parent_mb']:.0f} MB (parent), "
-                  f"{m['worker_mb']:.0f} MB (largest worker)")
+                  f"{m['worker_mb']:.0f} MB (largest worker)", flush=True)
     return 0
 
 
