@@ -218,6 +218,7 @@ def main(argv=None):
                         help="simulated time of each --memory flight (s; default the whole mission): the table "
                              "grows by a row a flight whatever its length")
     parser.add_argument("--memory-only", action="store_true", help="only the --memory campaigns")
+    parser.add_argument("--memory-workers", type=int, default=2, help="workers of the --memory campaigns")
     args = parser.parse_args(argv)
     if args.memory_only:
         return _report_memory(args)
@@ -277,10 +278,12 @@ def _report_memory(args):
     if args.memory:
         counts = [int(n) for n in args.memory.split(",")]
         what = "whole missions" if args.memory_duration is None else f"{args.memory_duration:g} s"
-        for m in _memory(counts, 2, args.scenario, args.memory_duration):
-            print(f"  {m['flights']:>7} flights ({what}) on 2 workers, table written as it goes: {m['wall_s']:7.1f} s "
+        for m in _memory(counts, args.memory_workers, args.scenario, args.memory_duration):
+            print(f"  {m['flights']:>7} flights ({what}) on {args.memory_workers} worker(s), table written as it goes: {m['wall_s']:7.1f} s "
                   f"({m['rate']:.0f} simulated s/s), peak memory {m['parent_mb']:.0f} MB (parent), "
                   f"{m['worker_mb']:.0f} MB (largest worker)", flush=True)
+        print("  (peak memory of the parent: the records go to the table as they come, but the process pool's "
+              "futures hold each batch's records until the campaign ends)")
     return 0
 
 
