@@ -9,8 +9,8 @@ the campaign's compiled K-period loop mapped over the batch
 (``quadsym.campaign.loop.batch_run``) flies the chunk of every flight. Each
 flight's numbers are those of ``simulate()`` with the same plan
 (``tests/test_batch.py``); only what the metrics and the failure
-classification read is logged (position, vertical speed, roll, pitch, whether
-the state is finite, the reference position and the mode).
+classification read is logged (position, velocity, roll, pitch, whether the
+state is finite, the reference position and the mode).
 """
 
 import numpy as np
@@ -20,8 +20,8 @@ from quadsym.sim.fsm import FlightMode
 
 __all__ = ["LOG_BYTES_PER_PERIOD", "fly_missions"]
 
-#: Bytes a batch holds per flight and outer period: its log (10 floats and a mode), its disturbances
-#: (noise 6, dropped 1, force 3) and the chunk's buffers: the batch size's memory bound is from it.
+#: Bytes a batch holds per flight and outer period: its log (12 floats and a mode) and its disturbances
+#: (noise 6, dropped 1, force 3): the batch size's memory bound is from it.
 LOG_BYTES_PER_PERIOD = 8 * (12 + 10) + 1
 
 _NAMES = np.array([mode.name for mode in FlightMode])
