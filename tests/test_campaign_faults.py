@@ -87,10 +87,12 @@ def test_a_batch_that_always_kills_its_worker_fails_in_one_line_keeping_the_file
                                                                                  tmp_path):
     _need_two_cores()
     out = tmp_path / "c"
-    out.mkdir()
-    before = {"campaign.json": b'{"an earlier": "campaign"}', "notes.txt": b"the user's"}
-    for name, data in before.items():
-        (out / name).write_bytes(data)
+    earlier = subprocess.run([quadsym_exe, "campaign", *FLOWN, "--workers", "1", "--out", str(out)],
+                             capture_output=True, text=True, env=clean_env, timeout=120)  # an earlier campaign
+    assert earlier.returncode == 0, earlier.stderr
+    (out / "notes.txt").write_bytes(b"the user's")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert "campaign.json" in before
     env = {**clean_env, "QUADSYM_FAULT_KILL_BATCH": str(KILLED)}
     done = subprocess.run([quadsym_exe, "campaign", *FLOWN, "--workers", "2", "--out", str(out), "--force"],
                           capture_output=True, text=True, env=env, timeout=120)

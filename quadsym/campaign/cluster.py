@@ -224,7 +224,7 @@ def _workers(client):
 
 
 def fly_on_cluster(spec, make_batches, address, progress, security=None, connect_timeout=CONNECT_TIMEOUT,
-                   worker_timeout=WORKER_TIMEOUT):
+                   worker_timeout=WORKER_TIMEOUT, records=None):
     """Fly ``batches`` on the Dask cluster at ``address``.
 
     Parameters
@@ -245,6 +245,8 @@ def fly_on_cluster(spec, make_batches, address, progress, security=None, connect
         Seconds to connect and hear the scheduler's handshake (s).
     worker_timeout : float
         Seconds without any worker before giving up (s).
+    records : list or FlightTable, optional
+        Where the records go as batches come back (anything with ``extend`` and ``len``); default a new list.
 
     Returns
     -------
@@ -264,7 +266,7 @@ def fly_on_cluster(spec, make_batches, address, progress, security=None, connect
     from distributed import KilledWorker
 
     client = _connect(address, _security(address, security), connect_timeout)
-    records = []
+    records = [] if records is None else records
     with client:
         count, threads = _workers(client) or (0, 0)
         window = max(2, 2 * threads)

@@ -10,7 +10,7 @@ order, so the result depends on the spec alone, not on who flew what: flight
 ``k`` draws from ``SeedSequence(seed, spawn_key=(k,))``. The worst flights are
 re-flown afterwards, by their index, to keep their paths.
 
-- ``workers = 1`` (and no scheduler): this process, one flight after another.
+- ``workers = 1`` (and no scheduler): this process, ``spec.batch_size`` flights at a time side by side.
 - ``workers > 1``: a ``concurrent.futures.ProcessPoolExecutor`` with the
   ``spawn`` start method (safe with CasADi and threads; each worker imports
   quadsym and loads the compiled loop once, from the disk cache the parent
@@ -55,8 +55,8 @@ class CampaignResult:
     ----------
     spec : CampaignSpec
         What was flown.
-    records : list of dict
-        One per flight, in flight order (``quadsym.campaign.flights.fly_flight``).
+    records : FlightTable
+        One per flight, in flight order (``quadsym.campaign.flights.fly_flight``); iterates dicts.
     summary : dict
         :func:`summarise` of the records.
     worst : dict
@@ -85,13 +85,15 @@ class CampaignResult:
         dict
             Column name -> array of one value per flight.
         """
+        if hasattr(self.records, "columns"):  # a quadsym.campaign.files.FlightTable
+            return self.records.columns()
         names = list(self.records[0])
         return {name: np.array([r[name] for r in self.records]) for name in names}
 
 
-def _batches(n, parts):
-    """Flight indices in ``parts`` or more contiguous batches, at most 64 flights each; made one by one."""
-    size = max(1, min(64, math.ceil(n / max(1, parts))))
+def _batches(n, parts, largest=64):
+    """Flight indices in ``parts`` or more contiguous batches, at most ``largest`` flights each; made one by one."""
+    size = max(1, min(largest, math.ceil(n / max(1, parts))))
     return (list(range(start, min(n, start + size))) for start in range(0, n, size))
 
 
@@ -149,13 +151,12 @@ def _warm_up(spec):
     fly_flight(nominal_spec(spec), 0)
 
 
-def _serial(spec, progress):
-    from quadsym.campaign.flights import fly_flight
+def _serial(spec, progress, records):
+    from quadsym.campaign.flights import fly_batch
 
-    records = []
-    for k in range(spec.flights):
-        records.append(fly_flight(spec, k))
-        progress(1)
+    for batch in _batches(spec.flights, 1, spec.batch_size):
+        records.extend(fly_batch(spec, batch))
+        progress(len(batch))
     return records
 
 
@@ -178,7 +179,9 @@ def worst_flights(records, count):
         error = r["max_error_m"] if math.isfinite(r["max_error_m"]) else math.inf
         return (not r["failed"], -error, r["flight"])
 
-    return [r["flight"] for r in sorted(records, key=badness)[:count]]
+    import heapq
+
+    return [r["flight"] for r in heapq.nsmallest(count, records, key=badness)]  # sorted()[:count], in O(count) memory
 
 
 def summarise(spec, records, confidence=0.95):
@@ -211,7 +214,8 @@ def summarise(spec, records, confidence=0.95):
     for r in records:
         if r["failed"]:
             kinds[r["failure"]] = kinds.get(r["failure"], 0) + 1
-    by_index = {r["flight"]: r for r in records}
+    worst = worst_flights(records, 10)
+    by_index = {r["flight"]: r for r in records if r["flight"] in worst}
     return {
         "flights": n, "successes": successes, "success_rate": successes / n, "confidence": confidence,
         "clopper_pearson": list(binomial_interval(successes, n, confidence, "clopper-pearson")),
@@ -220,11 +224,11 @@ def summarise(spec, records, confidence=0.95):
         "failures": dict(sorted(kinds.items())),
         "metrics": {name: {"unit": unit, **quantiles([r[name] for r in records])} for name, unit in METRICS.items()},
         "worst": [{"flight": k, "seed": by_index[k]["seed"], "failure": by_index[k]["failure"],
-                   "max_error_m": by_index[k]["max_error_m"]} for k in worst_flights(records, 10)],
+                   "max_error_m": by_index[k]["max_error_m"]} for k in worst],
     }
 
 
-def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5, security=None,
+def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5, table=None, security=None,
                  connect_timeout=None, worker_timeout=None):
     """Fly every flight of ``spec`` and summarise them.
 
@@ -242,6 +246,9 @@ def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5, s
         ``progress(n)`` after every ``n`` flights done (a progress bar's ``update``).
     keep_worst : int
         How many of the worst flights to re-fly and keep whole (>= 0).
+    table : FlightTable, optional
+        Where the records go as the batches come (``quadsym.campaign.files.FlightTable``: given a
+        directory, it writes them there and keeps only the summary's columns). Default: a table in memory.
     security : str, os.PathLike or distributed.security.Security, optional
         With a ``tls://`` scheduler: its certificates (a TOML file of ``ca_file``, ``cert``,
         ``key``); None: Dask's configuration (``DASK_DISTRIBUTED__COMM__TLS__*``).
@@ -275,6 +282,9 @@ def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5, s
         raise ParameterError("keep_worst", keep_worst, "an integer >= 0")
     check_memory(spec.flights)
     progress = progress or (lambda n: None)
+    from quadsym.campaign.files import FlightTable
+
+    records = FlightTable() if table is None else table
     requested = int(workers)
     if scheduler is not None:
         from quadsym.campaign.cluster import CONNECT_TIMEOUT, WORKER_TIMEOUT, check_scheduler, fly_on_cluster
@@ -285,8 +295,8 @@ def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5, s
                                    "s")
         worker_timeout = positive("worker_timeout", WORKER_TIMEOUT if worker_timeout is None else worker_timeout, "s")
         start = time.perf_counter()
-        records, workers = fly_on_cluster(spec, lambda parts: _batches(spec.flights, parts), scheduler, progress,
-                                          security, connect_timeout, worker_timeout)
+        _, workers = fly_on_cluster(spec, lambda parts: _batches(spec.flights, parts, spec.batch_size), scheduler,
+                                    progress, security, connect_timeout, worker_timeout, records=records)
     else:
         workers = min(requested, usable_cores(), spec.flights)
         start = time.perf_counter()
@@ -294,11 +304,12 @@ def run_campaign(spec, workers=1, scheduler=None, progress=None, keep_worst=5, s
             from quadsym.campaign.workers import fly_processes
 
             _warm_up(spec)
-            records = fly_processes(spec, _batches(spec.flights, 4 * workers), workers, progress)
+            fly_processes(spec, _batches(spec.flights, 4 * workers, spec.batch_size), workers, progress,
+                          records=records)
         else:
-            records = _serial(spec, progress)
+            _serial(spec, progress, records)
     wall = time.perf_counter() - start
-    records.sort(key=lambda r: r["flight"])
+    records.sort()
     worst = {k: fly_flight(spec, k, keep=True)[1] for k in worst_flights(records, keep_worst)}
     worst = {k: flight for k, flight in worst.items() if flight is not None}  # a diverged flight has no path
     return CampaignResult(spec, records, summarise(spec, records), worst, wall, workers, requested)

@@ -84,7 +84,7 @@ def describe(batch, spec):
     return f"the batch of {which} (seed {spec.seed})"
 
 
-def fly_processes(spec, batches, workers, progress, retries=MAX_RETRIES):
+def fly_processes(spec, batches, workers, progress, retries=MAX_RETRIES, records=None):
     """Fly ``batches`` on ``workers`` local processes (``spawn``), retrying those of a killed worker.
 
     Parameters
@@ -99,11 +99,13 @@ def fly_processes(spec, batches, workers, progress, retries=MAX_RETRIES):
         ``progress(n)`` after every ``n`` flights done.
     retries : int
         Times a batch in flight when a worker died is flown again (>= 0).
+    records : list or FlightTable, optional
+        Where the records go as batches come back (anything with ``extend`` and ``len``); default a new list.
 
     Returns
     -------
     list of dict
-        The records, in the order they came back.
+        ``records``, in the order they came back.
 
     Raises
     ------
@@ -116,7 +118,8 @@ def fly_processes(spec, batches, workers, progress, retries=MAX_RETRIES):
 
     context = multiprocessing.get_context("spawn")
     batches = iter(batches)
-    records, suspects, deaths = [], deque(), {}
+    records = [] if records is None else records
+    suspects, deaths = deque(), {}
     more = True
     while True:
         pending, broken = {}, []

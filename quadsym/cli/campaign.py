@@ -33,6 +33,8 @@ def _arguments(parser):
     parser.add_argument("--seed", type=int, default=0, help="seed of the campaign (flight k: SeedSequence(S).spawn)")
     parser.add_argument("--workers", type=int, metavar="W",
                         help="local processes (default and most: the cores this process may use)")
+    parser.add_argument("--batch-size", type=int, metavar="B",
+                        help="flights a worker flies side by side, one compiled call per chunk (default 128)")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="fly on a Dask distributed cluster (tcp://HOST:PORT, or tls://HOST:PORT); whoever reaches "
                              "the scheduler runs code on its workers: docs/dask-security.md")
@@ -56,7 +58,7 @@ def _arguments(parser):
 
 def _spec(args):
     """The campaign the options describe."""
-    from quadsym.campaign.flights import CampaignSpec
+    from quadsym.campaign.flights import DEFAULT_BATCH_SIZE, CampaignSpec
     from quadsym.campaign.uncertainty import DEFAULT_UNCERTAINTY, load_uncertainty
     from quadsym.missions.mission import TRACK_START
 
@@ -75,8 +77,17 @@ def _spec(args):
         if value <= 0:
             raise ParameterError(option, value, f"a number > 0 ({unit})")
     uncertainty = DEFAULT_UNCERTAINTY if args.uncertainty is None else load_uncertainty(args.uncertainty)
-    return CampaignSpec(design_from_args(args), args.flights, args.scenario, args.controller, args.seed, uncertainty,
-                        outer_rate(args.rate), duration, tilt_margin=margin, error_bound=bound)
+    batch_size = DEFAULT_BATCH_SIZE if args.batch_size is None else args.batch_size
+    if batch_size < 1:
+        raise ParameterError("--batch-size", batch_size, "an integer >= 1")
+    try:
+        return CampaignSpec(design_from_args(args), args.flights, args.scenario, args.controller, args.seed,
+                            uncertainty, outer_rate(args.rate), duration, tilt_margin=margin, error_bound=bound,
+                            batch_size=batch_size)
+    except ParameterError as exc:
+        if exc.parameter != "batch_size":
+            raise
+        raise ParameterError("--batch-size", exc.value, exc.allowed) from None
 
 
 def _replay(args):
@@ -170,18 +181,30 @@ def _run(args):
             bar = tqdm(total=spec.flights, unit="flight", file=sys.stderr)
         except ImportError:
             pass
-    try:
-        result = run_campaign(spec, workers=workers, scheduler=args.scheduler, keep_worst=args.worst,
-                              progress=bar.update if bar is not None else None, security=args.scheduler_security,
-                              **timeouts)
-    finally:
-        if bar is not None:
-            bar.close()
-    paths = {}
-    if args.out is not None:
-        from quadsym.campaign.files import write_campaign
 
-        paths = write_staged(args.out, args.force, lambda d: write_campaign(result, d))
+    def fly(table):
+        try:
+            return run_campaign(spec, workers=workers, scheduler=args.scheduler, keep_worst=args.worst,
+                                progress=bar.update if bar is not None else None, table=table,
+                                security=args.scheduler_security, **timeouts)
+        finally:
+            if bar is not None:
+                bar.close()
+
+    paths = {}
+    if args.out is None:
+        result = fly(None)
+    else:
+        from quadsym.campaign.files import FlightTable, write_campaign
+
+        flown = {}
+
+        def write(directory):  # the table is written into the staging directory as the batches come
+            flown["result"] = fly(FlightTable(directory))
+            return write_campaign(flown["result"], directory)
+
+        paths = write_staged(args.out, args.force, write)
+        result = flown["result"]
     s = result.summary
     sim_seconds = sum(r["sim_time_s"] for r in result.records if r["sim_time_s"] == r["sim_time_s"])  # not NaN
     report = {**s, "wall_time_s": result.wall_time_s, "workers": result.workers,

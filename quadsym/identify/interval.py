@@ -59,12 +59,46 @@ def _floor(name, value, dt):
 
 
 def uncertainty(name, value, std, dt):
-    """``u = sqrt(s^2 + f^2)``: the standard error ``std`` of a parameter with the resolution ``f``."""
+    """``u = sqrt(s^2 + f^2)``: the standard error ``std`` of a parameter with the resolution ``f``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter (``"wn"``, ``"zeta"``, ``"delay_s"``, ...), which sets its resolution floor ``f``.
+    value : float
+        Its estimate.
+    std : float
+        Its standard error from the fit.
+    dt : float
+        Grid step (s), for the dead time's floor.
+
+    Returns
+    -------
+    float
+        The combined uncertainty ``u``.
+    """
     return float(np.hypot(std, _floor(name, value, dt)))
 
 
 def informs(name, params, std, at_bounds, dt):
-    """Whether a window's fit pins parameter ``name`` down (see the module text)."""
+    """Whether a window's fit pins parameter ``name`` down (see the module text).
+
+    Parameters
+    ----------
+    name : str
+        The parameter.
+    params, std : dict
+        The window's estimates and standard errors by parameter name.
+    at_bounds : container of str
+        The parameters whose fit ended on a search bound.
+    dt : float
+        Grid step (s).
+
+    Returns
+    -------
+    bool
+        True when the fit did not end on a bound and its uncertainty is at most half the value.
+    """
     scale = max(abs(params[name]), dt) if name == "delay_s" else abs(params[name])
     return name not in at_bounds and uncertainty(name, params[name], std[name], dt) <= 0.5 * scale
 
