@@ -82,7 +82,13 @@ class FlightTable:
         return self._count
 
     def extend(self, records):
-        """Append the records of a batch (dicts with the same keys), and write them if the table has a file."""
+        """Append the records of a batch (dicts with the same keys), and write them if the table has a file.
+
+        Parameters
+        ----------
+        records : iterable of dict
+            One batch's records (``quadsym.campaign.flights.fly_batch``).
+        """
         records = list(records)
         if not records:
             return

@@ -103,7 +103,39 @@ def _reference_rows(setpoints):
 
 @dataclass
 class Mission:
-    """What the set-up decides: the loop, the machine, the schedule and the disturbances."""
+    """What the set-up decides: the loop, the machine, the schedule and the disturbances.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop flown.
+    fsm : FlightModeMachine
+        The flight-mode machine, after the Take-off command.
+    controller : str
+        ``"pid"`` or ``"backstepping"``.
+    total : int
+        Outer periods of the flight.
+    period : float
+        Outer period (s).
+    periods_per_chunk : int
+        Outer periods per compiled call.
+    track_start, land_at, end, duration : float
+        When the path starts, the landing is commanded, the path ends and the flight ends (s).
+    noise : numpy.ndarray, shape (total, 6)
+        Measurement noise per period (position m, velocity m/s).
+    dropped : numpy.ndarray, shape (total,)
+        1 where the period's measurement is lost.
+    force : numpy.ndarray, shape (total, 3)
+        External force per period (N): gusts and faults.
+    x0 : numpy.ndarray, shape (16,)
+        The plant's start state.
+    c_controller : CController, optional
+        The exported C controller (``backend="c"``).
+    track_started : bool
+        Whether the Track command was given.
+    loop : callable
+        The runner of the compiled chunks (``quadsym.sim.run_loop.run_loop`` or a campaign's).
+    """
 
     cfg: LoopConfig
     fsm: object
@@ -517,3 +549,24 @@ def simulate(design, scenario="figure8", controller="pid", rate=100.0, duration=
             progress.update(round(kept * mission.period, 2))
     log.wall = time.perf_counter() - start
     return log.result(mission)
+
+
+def _parameters_without(doc, names):
+    """The numpydoc ``Parameters`` section of ``doc`` without the entries named in ``names``."""
+    head, _, rest = doc.partition("    Parameters\n    ----------\n")
+    section, sep, tail = rest.partition("\n    Returns\n")
+    entries, kept = [], []
+    for line in section.splitlines():
+        if line.startswith("    ") and not line.startswith("     ") and line.strip():
+            entries.append([line])
+        elif entries:
+            entries[-1].append(line)
+    for entry in entries:
+        if entry[0].split(":")[0].strip() not in names:
+            kept.extend(entry)
+    return "    Parameters\n    ----------\n" + "\n".join(kept) + "\n"
+
+
+# plan_mission takes simulate's parameters (compiled and lookahead aside): documented once, in simulate
+plan_mission.__doc__ = plan_mission.__doc__.replace(
+    "    Returns\n", _parameters_without(simulate.__doc__, ("compiled", "lookahead")) + "\n    Returns\n", 1)

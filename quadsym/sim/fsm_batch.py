@@ -151,21 +151,56 @@ class BatchMachine:
         return table[self.mode]
 
     def takeoff(self, mask, t, position):
-        """The Take-off command to the flights of ``mask`` (accepted in IDLE) at ``t`` from ``position`` (B, 3)."""
+        """The Take-off command to the flights of ``mask`` (accepted in IDLE) at ``t`` from ``position`` (B, 3).
+
+        Parameters
+        ----------
+        mask : numpy.ndarray of bool, shape (B,)
+            The flights the command goes to.
+        t : float
+            Time of the command (s).
+        position : numpy.ndarray, shape (B, 3)
+            Each flight's measured position (m), the new anchor of its reference.
+        """
         mask = mask & self._is(_IDLE)
         self._position[mask] = position[mask]
         self._last_fresh_t[mask] = t
         self._switch(mask, t, _TAKEOFF, "command takeoff", anchor=position)
 
     def track(self, mask, t, position):
-        """The Track command (accepted in HOVER with fresh data); returns the flights that switched."""
+        """The Track command (accepted in HOVER with fresh data); returns the flights that switched.
+
+        Parameters
+        ----------
+        mask : numpy.ndarray of bool, shape (B,)
+            The flights the command goes to.
+        t : float
+            Time of the command (s).
+        position : numpy.ndarray, shape (B, 3)
+            Each flight's measured position (m), the new anchor of its reference.
+
+        Returns
+        -------
+        numpy.ndarray of bool, shape (B,)
+            The flights that switched to PATH_TRACK.
+        """
         mask = mask & self._is(_HOVER) & ~self._data_lost if self.trajectory is not None else mask & False
         self._position[mask] = position[mask]
         self._switch(mask, t, _PATH_TRACK, "command track", anchor=position)
         return mask
 
     def safe_land(self, mask, t, position):
-        """The Safe-land command (accepted in TAKEOFF, HOVER, PATH_TRACK)."""
+        """The Safe-land command (accepted in TAKEOFF, HOVER, PATH_TRACK).
+
+        Parameters
+        ----------
+        mask : numpy.ndarray of bool, shape (B,)
+            The flights the command goes to.
+        t : float
+            Time of the command (s).
+        position : numpy.ndarray, shape (B, 3)
+            Each flight's measured position (m), the new anchor of its reference.
+        """
         mask = mask & self._is(*_FLYING)
         self._position[mask] = position[mask]
         self._switch(mask, t, _LAND_SAFE, "command safe land", anchor=position)
