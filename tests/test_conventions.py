@@ -80,9 +80,9 @@ def test_crazyflie_degrees_yaw_rate_and_pwm():
 
 def test_conventions_page_is_linked():
     assert "docs/conventions.md" in (REPO / "README.md").read_text()
-    from quadsym.export import c_templates
+    from quadsym.export.template_files import template
 
-    assert "conventions.md" in c_templates.README.template
+    assert "conventions.md" in template("README.md").template
     page = (REPO / "docs" / "conventions.md").read_text()
     for name in ("body_to_earth", "quaternion_xyzw", "euler_from_quaternion_xyzw", "to_px4", "to_crazyflie"):
         assert f"`{name}(" in page or f"`{name}`" in page, name

@@ -3,7 +3,7 @@
 Stages, as acados names them: **generate** (CasADi C code of the three
 Functions of ``quadsym.export.functions``, made warning-free and, for
 ``float``, real single precision), **render** (the hand-written API,
-SIL runner and build files from ``quadsym.export.c_templates``), **build** (compile
+SIL runner and build files from the template files ``quadsym/export/templates/*.in``), **build** (compile
 everything with ``-std=c99 -Wall -Wextra -Wpedantic -Werror`` in a staging
 directory) and only then **write**: the staging directory is renamed into
 place, so a failed export leaves nothing behind and an existing export is
@@ -199,11 +199,16 @@ def _layout_doc(layout):
     return ", ".join(out)
 
 
+#: The hand-written files of every export, each rendered from its template (``templates/NAME.in``).
+_RENDERED = ("quadsym_config.h", "quadsym_controller.h", "quadsym_controller.c", "quadsym_sil.c", "quadsym_sil.h",
+             "sil_main.c", "Makefile", "CMakeLists.txt", "README.md")
+
+
 def render_sources(cfg, precision, sizes, footprint="Not measured (the export was written without its build check)."):
     """The hand-written files, filled in for ``cfg`` (``footprint``: the README's code-size section)."""
     from quadsym.common.escape import c_comment, markdown_code
     from quadsym.common.version import __version__
-    from quadsym.export import c_templates as t
+    from quadsym.export.template_files import template
     from quadsym.export.functions import INNER_LAYOUT, OUTER_LAYOUT, inner_vector, outer_vector
     from quadsym.sim.trajectories import FigureEight
 
@@ -238,17 +243,7 @@ def render_sources(cfg, precision, sizes, footprint="Not measured (the export wa
         if precision == "float" else "Double precision (IEEE binary64) throughout.",
         **sizes,
     }
-    files = {
-        "quadsym_config.h": t.CONFIG_H.substitute(common),
-        "quadsym_controller.h": t.CONTROLLER_H.substitute(common),
-        "quadsym_controller.c": t.CONTROLLER_C.substitute(common),
-        "quadsym_sil.c": t.SIL_C.substitute(common),
-        "quadsym_sil.h": t.SIL_H.substitute(common),
-        "sil_main.c": t.SIL_MAIN_C.substitute(common),
-        "Makefile": t.MAKEFILE.substitute(common),
-        "CMakeLists.txt": t.CMAKELISTS.substitute(common),
-        "README.md": t.README.substitute(common),
-    }
+    files = {name: template(name).substitute(common) for name in _RENDERED}
     if precision == "float":
         for name in ("quadsym_controller.c", "quadsym_sil.c", "sil_main.c"):
             files[name] = files[name].replace("(quadsym_real)0.5", "(quadsym_real)0.5F")
