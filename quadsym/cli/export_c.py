@@ -1,6 +1,7 @@
 """``quadsym export-c``: write a static, malloc-free C controller library with SIL and build files."""
 
 import os
+import sys
 from pathlib import Path
 
 from quadsym.common.errors import ParameterError
@@ -16,13 +17,28 @@ def _arguments(parser):
     """The options of ``quadsym export-c``."""
     add_design_options(parser)
     parser.add_argument("--law", choices=("pid", "backstepping"), default="pid")
-    parser.add_argument("--precision", choices=("double", "float"), default="double")
+    parser.add_argument("--precision", choices=("double", "float"), default=None,
+                        help="C real type (default: double; float with --target crazyflie)")
+    parser.add_argument("--target", choices=("library", "crazyflie"), default="library",
+                        help="library: the C library with SIL and build files; crazyflie: an out-of-tree "
+                             "Crazyflie firmware app (Makefile, Kbuild, app-config, src/)")
     parser.add_argument("--rate", default="100", metavar="HZ", help="outer controller rate (Hz), a divisor of 500")
     parser.add_argument("--out", metavar="DIR", required=True, help="directory to write (must be empty, or --force)")
     parser.add_argument("--force", action="store_true", help="replace a non-empty DIR")
     parser.add_argument("--prefix", default="quadsym", metavar="NAME",
                         help="name of every C symbol, macro and file (NAME_outer_step): exports with different "
                              "prefixes link into one binary (default quadsym)")
+
+
+def _double_warning(files):
+    """One line: a double app on the Crazyflie's single-precision FPU, with the stack its README states."""
+    from quadsym.export.crazyflie import outer_stack_bytes
+
+    readme = next((p for p in files if p.name == "README.md" and p.parent.name != "src"), None)
+    stack = outer_stack_bytes({"README.md": readme.read_text()}) if readme else None
+    measured = f"; the outer path needs {stack} bytes of stack (host build, README.md)" if stack else ""
+    return ("quadsym export-c: warning: --precision double on the Crazyflie: its Cortex-M4 FPU is single "
+            f"precision, so double arithmetic is emulated in software{measured}; --precision float is the default")
 
 
 def _run(args):
@@ -36,7 +52,9 @@ def _run(args):
     from quadsym.export.c_export import export_c
 
     files = export_c(design, args.out, law=args.law, precision=args.precision, force=args.force, rate=rate,
-                     prefix=args.prefix)
+                     prefix=args.prefix, target=args.target)
+    if args.target == "crazyflie" and args.precision == "double":
+        print(_double_warning(files), file=sys.stderr)
     for path in files:
         print(path)
     return 0

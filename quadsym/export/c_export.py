@@ -23,8 +23,11 @@ import numpy as np
 from quadsym.common.errors import QuadsymError
 from quadsym.common.files import staging_directory
 
-__all__ = ["ExportError", "STRICT_FLAGS", "generate_sources", "export_c", "build_export", "single_precision",
+__all__ = ["ExportError", "STRICT_FLAGS", "TARGETS", "placeholders", "generate_sources", "export_c", "build_export", "single_precision",
            "check_prefix", "with_prefix", "measure_footprint"]
+
+#: What ``export_c`` writes: the C library with its SIL, or an out-of-tree Crazyflie firmware app.
+TARGETS = ("library", "crazyflie")
 
 #: The flags every export must compile cleanly with.
 STRICT_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
@@ -204,13 +207,14 @@ _RENDERED = ("quadsym_config.h", "quadsym_controller.h", "quadsym_controller.c",
              "sil_main.c", "Makefile", "CMakeLists.txt", "README.md")
 
 
-def render_sources(cfg, precision, sizes, footprint="Not measured (the export was written without its build check)."):
-    """The hand-written files, filled in for ``cfg`` (``footprint``: the README's code-size section)."""
+_NOT_MEASURED = "Not measured (the export was written without its build check)."
+
+
+def placeholders(cfg, precision, sizes, footprint=_NOT_MEASURED):
+    """The values of the templates' ``$``-placeholders for ``cfg`` (``footprint``: the README's code-size section)."""
     from quadsym.common.escape import c_comment, markdown_code
     from quadsym.common.version import __version__
-    from quadsym.export.template_files import template
     from quadsym.export.functions import INNER_LAYOUT, OUTER_LAYOUT, inner_vector, outer_vector
-    from quadsym.sim.trajectories import FigureEight
 
     from quadsym.export.functions import outer_index as _outer_at, rules_c, rules_text
 
@@ -243,6 +247,15 @@ def render_sources(cfg, precision, sizes, footprint="Not measured (the export wa
         if precision == "float" else "Double precision (IEEE binary64) throughout.",
         **sizes,
     }
+    return common
+
+
+def render_sources(cfg, precision, sizes, footprint=_NOT_MEASURED):
+    """The hand-written files, filled in for ``cfg`` (``footprint``: the README's code-size section)."""
+    from quadsym.export.template_files import template
+    from quadsym.sim.trajectories import FigureEight
+
+    common = placeholders(cfg, precision, sizes, footprint)
     files = {name: template(name).substitute(common) for name in _RENDERED}
     if precision == "float":
         for name in ("quadsym_controller.c", "quadsym_sil.c", "sil_main.c"):
@@ -289,7 +302,8 @@ def build_export(directory, cc="cc", extra_flags=(), target="all"):
     return proc
 
 
-def export_c(design, out, law="pid", precision="double", force=False, rate=100.0, check=True, prefix="quadsym"):
+def export_c(design, out, law="pid", precision=None, force=False, rate=100.0, check=True, prefix="quadsym",
+             target="library"):
     """Export the C controller of ``design`` into directory ``out``.
 
     Parameters
@@ -300,8 +314,9 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         Target directory. It must not exist or be empty, unless ``force``.
     law : {"pid", "backstepping"}
         The outer-loop law.
-    precision : {"double", "float"}
-        The C real type.
+    precision : {"double", "float"}, optional
+        The C real type. Default: ``"float"`` for ``target="crazyflie"`` (a single-precision FPU), else
+        ``"double"``.
     force : bool
         Replace an existing, non-empty directory.
     rate : float
@@ -313,6 +328,10 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         Name of every symbol, macro and file (``NAME_outer_step``, ``NAME_controller.h``, ...), so that
         several exports link into one binary: a C identifier of lower-case letters, digits and ``_``.
         Default ``"quadsym"``.
+    target : {"library", "crazyflie"}, optional
+        ``"library"``: the C library with its SIL and build files (the default). ``"crazyflie"``: an
+        out-of-tree Crazyflie firmware app (:mod:`quadsym.export.crazyflie`), checked against the stock
+        vehicle's limits before anything is written.
 
     Returns
     -------
@@ -322,7 +341,8 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
     Raises
     ------
     ParameterError
-        If ``law`` or ``precision`` is not one of the choices.
+        If ``law``, ``precision`` or ``target`` is not one of the choices, or (``"crazyflie"``) the rate, the
+        prefix or the design's thrust limit is not one the app can fly.
     ExportError
         If ``out`` is a file, is not empty (without ``force``), cannot be
         written, or the export does not compile (with ``check``).
@@ -332,6 +352,10 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
 
     if law not in ("pid", "backstepping"):
         raise ParameterError("--law", law, "'pid' or 'backstepping'")
+    if target not in TARGETS:
+        raise ParameterError("--target", target, " or ".join(f"'{t}'" for t in TARGETS))
+    if precision is None:
+        precision = "float" if target == "crazyflie" else "double"
     if precision not in ("double", "float"):
         raise ParameterError("--precision", precision, "'double' or 'float'")
     prefix = check_prefix(prefix)
@@ -347,11 +371,17 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
     if out.is_dir() and any(out.iterdir()) and not force:
         raise ExportError(f"--out: {str(out)!r} is not empty (use --force to replace it)")
     cfg = LoopConfig(design, law, rate=rate)
-    generated, sizes = generate_sources(cfg, precision)
-    files = {**generated, **render_sources(cfg, precision, sizes)}
-    if check:  # issue #12: the README states the size and stack the build measures
-        files = {**generated, **render_sources(cfg, precision, sizes, footprint=measure_footprint(files))}
-    files = with_prefix(files, prefix)
+    if target == "crazyflie":  # issue #22: an out-of-tree firmware app, refused before anything is written
+        from quadsym.export.crazyflie import check_crazyflie
+
+        check_crazyflie(cfg, prefix)
+        files = _crazyflie_app(cfg, precision, check)
+    else:
+        generated, sizes = generate_sources(cfg, precision)
+        files = {**generated, **render_sources(cfg, precision, sizes)}
+        if check:  # issue #12: the README states the size and stack the build measures
+            files = {**generated, **render_sources(cfg, precision, sizes, footprint=measure_footprint(files))}
+        files = with_prefix(files, prefix)
     parent = out.resolve().parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
@@ -360,8 +390,9 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         raise ExportError(f"--out: cannot write in {str(parent)!r}: {exc.strerror}") from None
     try:
         for name, text in files.items():
+            (staging / name).parent.mkdir(parents=True, exist_ok=True)  # the Crazyflie app's src/
             (staging / name).write_text(text)
-        if check:
+        if check and target == "library":  # the app builds in the firmware: crazyflie_files compiled its units
             build_export(staging)
             build_export(staging, target="clean")
         if out.exists():
@@ -371,6 +402,29 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return sorted(out / name for name in files)
+
+
+def _crazyflie_app(cfg, precision, check):
+    """The Crazyflie app's files (``quadsym.export.crazyflie``); with ``check``, quadsym's units compiled first with
+    the strict flags (and ``-Wdouble-promotion`` in float, as the firmware builds) and their footprint measured."""
+    from quadsym.export.crazyflie import LIBRARY_UNITS, app_files
+
+    generated, sizes = generate_sources(cfg, precision)
+    every = {**generated, **render_sources(cfg, precision, sizes)}
+    units = {name: every[name] for name in LIBRARY_UNITS}
+    footprint = _NOT_MEASURED
+    if check:
+        extra = ("-Wdouble-promotion",) if precision == "float" else ()
+        with tempfile.TemporaryDirectory() as tmp:
+            for name, text in units.items():
+                Path(tmp, name).write_text(text)
+            for unit in (n for n in LIBRARY_UNITS if n.endswith(".c")):
+                proc = subprocess.run(["cc", "-O2", *STRICT_FLAGS, *extra, "-c", unit, "-o", os.devnull], cwd=tmp,
+                                      capture_output=True, text=True)
+                if proc.returncode != 0:
+                    raise ExportError(f"the export does not compile: {(proc.stderr or proc.stdout).strip()[:4000]}")
+        footprint = measure_footprint(units)
+    return app_files(placeholders(cfg, precision, sizes, footprint), units)
 
 
 # ---- issue #12 (additive): prefixed exports, measured footprint ----

@@ -1,0 +1,122 @@
+"""`quadsym export-c --target crazyflie`: an out-of-tree firmware app of the firmware example's shape, its
+controller unit compiled against the firmware's own headers, and bad input refused before anything is written.
+
+The firmware subset is found as ../shared/crazyflie-firmware beside the repository (or
+QUADSYM_CRAZYFLIE_FIRMWARE); tests that need it skip, with the reason, when it is absent.
+"""
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+#: the include folders of the firmware's bindings (bindings/setup.py), which an OOT controller compiles against
+FIRMWARE_INCLUDES = ("src/modules/interface", "src/modules/interface/controller", "src/hal/interface",
+                     "src/utils/interface", "src/utils/interface/lighthouse", "build/include/generated", "src/config",
+                     "src/drivers/interface", "src/platform/interface")
+#: the firmware's own warning flags for its sources (-Os -Werror, -Wall, -Wdouble-promotion, gnu11,
+#: -fno-math-errno), with -Wextra added
+FIRMWARE_FLAGS = ("-std=gnu11", "-Os", "-Wall", "-Wdouble-promotion", "-fno-math-errno", "-Werror", "-Wextra")
+
+
+def firmware_folder():
+    env = os.environ.get("QUADSYM_CRAZYFLIE_FIRMWARE")
+    return Path(env) if env else REPO.parent / "shared" / "crazyflie-firmware"
+
+
+def need_firmware():
+    folder = firmware_folder()
+    if not (folder / "src" / "modules" / "interface" / "stabilizer_types.h").exists():
+        pytest.skip(f"the Crazyflie firmware subset is not there (set QUADSYM_CRAZYFLIE_FIRMWARE); looked in {folder}")
+    return folder
+
+
+#: the stock CF2.x of the firmware's platform defaults (platform_defaults_cf2.h: CF_MASS 0.029 kg, THRUST_MAX
+#: 0.12 N per motor, so sqrt(0.12 N / kF) = 2040.69 rad/s with the preset's kF)
+STOCK = ("--vehicle", "crazyflie", "--mass", "0.029", "--max-rotor-speed", "2040.6")
+
+
+def _export(quadsym_exe, out, *extra, env=None):
+    return subprocess.run([quadsym_exe, "export-c", *STOCK, "--target", "crazyflie", "--out", str(out), *extra],
+                          capture_output=True, text=True, env=env)
+
+
+@pytest.fixture(scope="module")
+def app(quadsym_exe, tmp_path_factory):
+    out = tmp_path_factory.mktemp("cf") / "quadsym_app"
+    done = _export(quadsym_exe, out)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""  # float by default: no warning
+    return out
+
+
+def test_app_has_the_shape_of_the_firmware_example(app):
+    files = {str(p.relative_to(app)) for p in app.rglob("*") if p.is_file()}
+    assert {"Makefile", "Kbuild", "app-config", "README.md", "src/Kbuild", "src/quadsym_oot_controller.c",
+            "src/quadsym_controller.c", "src/quadsym_generated.c"} <= files
+    assert "obj-y += src/" in (app / "Kbuild").read_text().splitlines()
+    kbuild = (app / "src" / "Kbuild").read_text()
+    for unit in sorted(app.glob("src/*.c")):  # every unit is built by the firmware's Kbuild
+        assert f"obj-y += {unit.stem}.o" in kbuild.splitlines(), unit.name
+    assert "include $(CRAZYFLIE_BASE)/tools/make/oot.mk" in (app / "Makefile").read_text()
+    assert "typedef float quadsym_real;" in (app / "src" / "quadsym_config.h").read_text()
+
+
+def test_app_config_is_the_examples_with_the_oot_controller(app):
+    config = set((app / "app-config").read_text().split())
+    assert "CONFIG_CONTROLLER_OOT=y" in config and "CONFIG_APP_ENABLE=y" in config
+    example = firmware_folder() / "examples" / "app_out_of_tree_controller" / "app-config"
+    if example.exists():  # the firmware's own example enables the same options
+        assert set(example.read_text().split()) <= config
+
+
+def test_controller_unit_needs_no_freertos(app):
+    for name in ("quadsym_oot_controller.c", "quadsym_oot_controller.h", "quadsym_controller.c", "quadsym_generated.c"):
+        included = [line.split()[1] for line in (app / "src" / name).read_text().splitlines()
+                    if line.startswith("#include")]
+        assert included and not {'"FreeRTOS.h"', '"task.h"', '"app.h"'} & set(included), (name, included)
+
+
+def _compile(folder, app, cc, *flags):
+    includes = [f"-I{folder / d}" for d in FIRMWARE_INCLUDES]
+    for unit in ("quadsym_oot_controller.c", "quadsym_controller.c", "quadsym_generated.c"):
+        done = subprocess.run([cc, *FIRMWARE_FLAGS, *flags, "-DCONFIG_CONTROLLER_OOT=1", f"-I{app / 'src'}", *includes,
+                               "-c", str(app / "src" / unit), "-o", os.devnull], capture_output=True, text=True)
+        assert done.returncode == 0 and done.stderr == "", f"{unit}: {done.stderr}"
+
+
+def test_app_compiles_against_the_firmware_headers(app):
+    folder = need_firmware()
+    _compile(folder, app, "gcc")
+
+
+def test_app_compiles_for_the_cortex_m4(app):
+    folder = need_firmware()
+    if shutil.which("arm-none-eabi-gcc") is None:
+        pytest.skip("arm-none-eabi-gcc is not installed")
+    _compile(folder, app, "arm-none-eabi-gcc", "-mcpu=cortex-m4", "-mthumb", "-mfloat-abi=hard", "-mfpu=fpv4-sp-d16")
+
+
+@pytest.mark.parametrize("extra, names", [
+    (("--target", "px4"), "--target"),
+    (("--rate", "20"), "--rate"),
+    (("--prefix", "other"), "--prefix"),
+    (("--max-rotor-speed", "2500"), "0.48 N"),  # 4 x 0.18 N: the thrust-upgrade kit's motors, not the stock vehicle's
+])
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(quadsym_exe, tmp_path, extra, names):
+    out = tmp_path / "app"
+    done = _export(quadsym_exe, out, *extra)
+    assert done.returncode == 2, done.stderr
+    assert len(done.stderr.splitlines()) == 1 and names in done.stderr and "Traceback" not in done.stderr
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_double_warns_on_the_single_precision_fpu(quadsym_exe, tmp_path):
+    done = _export(quadsym_exe, tmp_path / "app", "--precision", "double")
+    assert done.returncode == 0, done.stderr
+    line, = done.stderr.splitlines()
+    assert "warning" in line and "single" in line and "bytes of stack" in line
+    assert "typedef double quadsym_real;" in (tmp_path / "app" / "src" / "quadsym_config.h").read_text()
