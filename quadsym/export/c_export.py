@@ -245,9 +245,20 @@ def placeholders(cfg, precision, sizes, footprint=_NOT_MEASURED):
                            "`sqrtf`) with float literals. quadsym's tests measure it against the double build "
                            "on the figure-8 (see the export's test report in quadsym's README).")
         if precision == "float" else "Double precision (IEEE binary64) throughout.",
+        "param_indices": _index_macros(OUTER_LAYOUT, "OUTER") + "\n" + _index_macros(INNER_LAYOUT, "INNER"),
         **sizes,
     }
     return common
+
+
+def _index_macros(layout, vector):
+    """``#define QUADSYM_<VECTOR>_<NAME> k`` for each entry of a parameter layout, its size and unit in a comment."""
+    lines, k = [], 0
+    for name, size, unit in layout:
+        what = f"[{size}], {unit}" if size > 1 else unit
+        lines.append(f"#define QUADSYM_{vector}_{name.upper()} {k} /* {what} */")
+        k += size
+    return "\n".join(lines)
 
 
 def render_sources(cfg, precision, sizes, footprint=_NOT_MEASURED):
