@@ -120,3 +120,90 @@ def test_double_warns_on_the_single_precision_fpu(quadsym_exe, tmp_path):
     line, = done.stderr.splitlines()
     assert "warning" in line and "single" in line and "bytes of stack" in line
     assert "typedef double quadsym_real;" in (tmp_path / "app" / "src" / "quadsym_config.h").read_text()
+
+
+#: A host harness around the controller unit (included, to reach its statics) with the firmware's functions it
+#: calls stubbed: the param group's limits, written as the param task writes them, reach the controller at the
+#: next outer step through quadsym_set_params, and a value set_params refuses is put back and counted.
+HARNESS = r"""
+#include <stdio.h>
+#include "quadsym_oot_controller.c"
+
+void controllerPidInit(void) {}
+bool controllerPidTest(void) { return true; }
+void controllerPid(control_t *c, const setpoint_t *s, const sensorData_t *n, const state_t *t, const stabilizerStep_t k) {
+    (void)c; (void)s; (void)n; (void)t; (void)k;
+}
+void attitudeControllerResetAllPID(float r, float p, float y) { (void)r; (void)p; (void)y; }
+void attitudeControllerCorrectAttitudePID(float a, float b, float c, float d, float e, float f, float *r, float *p,
+                                          float *y) {
+    (void)a; (void)b; (void)c; (void)d; (void)e; (void)f; *r = 0.0f; *p = 0.0f; *y = 0.0f;
+}
+void attitudeControllerCorrectRatePID(float a, float b, float c, float d, float e, float f) {
+    (void)a; (void)b; (void)c; (void)d; (void)e; (void)f;
+}
+void attitudeControllerGetActuatorOutput(int16_t *r, int16_t *p, int16_t *y) { *r = 0; *p = 0; *y = 0; }
+float powerDistributionGetMaxThrust(void) { return 0.48f; }
+
+static void tick(stabilizerStep_t k) {
+    static control_t control;
+    static setpoint_t setpoint;
+    static sensorData_t sensors;
+    static state_t state;
+    setpoint.mode.x = setpoint.mode.y = setpoint.mode.z = modeAbs;
+    setpoint.position.z = 1.0f;
+    state.position.z = 1.0f;
+    controllerOutOfTree(&control, &setpoint, &sensors, &state, k);
+}
+
+int main(void) {
+    float before;
+    controllerOutOfTreeInit();
+    tick(10);
+    before = (float)quadsym_cf_ctrl.params.outer[QUADSYM_OUTER_THRUST_MAX];
+    quadsym_cf_limit[2] = 0.25f;                      /* thrustMax, as the param task writes it */
+    tick(15);                                         /* not an outer step (100 Hz): not applied yet */
+    printf("%g %g ", (double)before, (double)quadsym_cf_ctrl.params.outer[QUADSYM_OUTER_THRUST_MAX]);
+    tick(20);
+    printf("%g %u ", (double)quadsym_cf_ctrl.params.outer[QUADSYM_OUTER_THRUST_MAX], (unsigned)quadsym_cf_rejected);
+    quadsym_cf_limit[0] = -1.0f;                      /* a tilt set_params refuses */
+    tick(30);
+    printf("%g %g %u %d\n", (double)quadsym_cf_limit[0], (double)quadsym_cf_ctrl.params.outer[QUADSYM_OUTER_TILT],
+           (unsigned)quadsym_cf_rejected, quadsym_initialized(&quadsym_cf_ctrl));
+    return 0;
+}
+"""
+
+
+def test_param_group_retunes_at_a_step_boundary_and_refuses_bad_values(app, tmp_path):
+    folder = need_firmware()
+    includes = [f"-I{folder / d}" for d in FIRMWARE_INCLUDES]
+    (tmp_path / "harness.c").write_text(HARNESS)
+    src = app / "src"
+    built = subprocess.run(["gcc", *FIRMWARE_FLAGS, "-DCONFIG_CONTROLLER_OOT=1", "-DUNIT_TEST_MODE", f"-I{src}",
+                            *includes, "harness.c", str(src / "quadsym_controller.c"), str(src / "quadsym_generated.c"),
+                            "-lm", "-o", "harness"], cwd=tmp_path, capture_output=True, text=True)
+    assert built.returncode == 0, built.stderr
+    before, pending, applied, rejected, tilt_param, tilt, rejected_after, initialized = subprocess.run(
+        ["./harness"], cwd=tmp_path, capture_output=True, text=True, check=True).stdout.split()
+    assert float(before) == pytest.approx(0.48, rel=1e-4)  # 4 x 0.12 N: the design's limit, the stock vehicle's
+    assert float(pending) == float(before)  # written between outer steps: not flown yet
+    assert float(applied) == 0.25 and rejected == "0"
+    assert float(tilt_param) == float(tilt) == pytest.approx(0.5235988, rel=1e-6)  # pi/6 put back, still flying
+    assert rejected_after == "1" and initialized == "1"
+
+
+def test_param_and_log_groups_are_in_the_firmware_object(app, tmp_path):
+    folder = need_firmware()
+    if shutil.which("readelf") is None:
+        pytest.skip("readelf is not installed")
+    includes = [f"-I{folder / d}" for d in FIRMWARE_INCLUDES]
+    obj = tmp_path / "oot.o"
+    subprocess.run(["gcc", *FIRMWARE_FLAGS, "-DCONFIG_CONTROLLER_OOT=1", f"-I{app / 'src'}", *includes, "-c",
+                    str(app / "src" / "quadsym_oot_controller.c"), "-o", str(obj)], check=True)
+    sections = subprocess.run(["readelf", "-S", "-W", str(obj)], capture_output=True, text=True, check=True).stdout
+    assert ".param.quadsym" in sections and ".log.quadsym" in sections
+    strings = subprocess.run(["strings", str(obj)], capture_output=True, text=True, check=True).stdout.split()
+    for name in ("tilt", "thrustMin", "thrustMax", "maxSpeed", "maxAccel", "maxDistance", "status", "handovers",
+                 "rejected", "integX", "integZ"):
+        assert name in strings, name
