@@ -211,7 +211,25 @@ _NOT_MEASURED = "Not measured (the export was written without its build check)."
 
 
 def placeholders(cfg, precision, sizes, footprint=_NOT_MEASURED):
-    """The values of the templates' ``$``-placeholders for ``cfg`` (``footprint``: the README's code-size section)."""
+    """The values of the templates' ``$``-placeholders for an export of ``cfg``.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop exported (design, law, rates).
+    precision : {"double", "float"}
+        The C real type.
+    sizes : dict
+        The generated code's work sizes (:func:`generate_sources`).
+    footprint : str, optional
+        The README's code-size section (Markdown), as :func:`measure_footprint` writes it.
+
+    Returns
+    -------
+    dict
+        Placeholder name -> value (``design_c``, ``design_md``: the design's name through
+        ``quadsym.common.escape``; the law, the parameter vectors and their named indices, ...).
+    """
     from quadsym.common.escape import c_comment, markdown_code
     from quadsym.common.version import __version__
     from quadsym.export.functions import INNER_LAYOUT, OUTER_LAYOUT, inner_vector, outer_vector

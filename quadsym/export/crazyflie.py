@@ -97,6 +97,7 @@ def outer_stack_bytes(files):
     Returns
     -------
     int or None
+        Bytes, the sum of the outer path's frames (``-fstack-usage``); None if the README has no such line.
     """
     found = re.search(r"Stack of the outer path: at most (\d+) bytes", files.get("README.md", ""))
     return int(found.group(1)) if found else None
