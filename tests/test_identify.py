@@ -286,8 +286,9 @@ def test_outputs_are_written_and_not_overwritten_without_force(files, tmp_path):
         ["identified.toml", "identify.json", "fit_roll.png", "fit_pitch.png", "bode.png", "report.md"])
     design = tomllib.loads((out / "identified.toml").read_text())
     assert design["inner"]["model"] == "second-order"
-    assert set(design["inner"]["roll"]) == {"wn", "zeta", "delay_s", "gain"}
+    assert set(design["inner"]["roll"]) == {"wn", "zeta", "delay_s", "gain", "interval"}
     assert design["inner"]["pitch"]["wn"] == pytest.approx(result.axes["pitch"].params["wn"], rel=1e-5)
+    assert design["inner"]["pitch"]["interval"] == result.to_json()["axes"]["pitch"]["interval"]
     assert "fit" in (out / "identified.toml").read_text().splitlines()[2]
     assert json.loads((out / "identify.json").read_text()) == json.loads(json.dumps(result.to_json()))
     assert all((out / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for f in ("fit_roll.png", "bode.png"))
@@ -352,7 +353,7 @@ REAL_FIT = {"aquaquad-2016-09-17": {"roll": 90, "pitch": 85}, "s250-2016-12-13":
 def test_real_flight_is_fitted(flightlogs, name):
     if not (flightlogs / name).is_dir():
         pytest.skip(f"{name} not in {flightlogs}")
-    result = identify([flightlogs / name]).to_json()
+    result = identify([flightlogs / name], window_s=1000.0).to_json()  # one window a segment: the fit, not the interval
     for axis, level in REAL_FIT[name].items():
         found = result["axes"][axis]
         assert found["fit_percent"] > level, (axis, found)
@@ -364,7 +365,7 @@ def test_real_flips_are_excluded(flightlogs):
     folder = flightlogs / "aquaquad-2016-09-17"
     if not folder.is_dir():
         pytest.skip(f"aquaquad-2016-09-17 not in {flightlogs}")
-    result = identify([folder], axes="roll", model="first-order").to_json()
+    result = identify([folder], axes="roll", model="first-order", window_s=1000.0).to_json()
     flips = [e["window_s"] for e in result["excluded"] if e["reason"] == "flip"]
     assert len(flips) == 2  # the two flips, roll through +-pi
     for t0, t1 in (s["window_s"] for s in result["axes"]["roll"]["segments"]):
@@ -410,6 +411,8 @@ def test_cli_writes_outputs_and_refuses_to_overwrite(files, tmp_path, capsys):
     (["identify", "no-such-file.ulg"], "no-such-file"),
     (["identify", "{plain}", "--axis", "yaw"], "axis"),
     (["identify", "{plain}", "--model", "third-order"], "--model"),
+    (["identify", "{plain}", "--window", "0.5"], "--window"),
+    (["identify", "{plain}", "--window", "nan"], "--window"),
 ])
 def test_cli_bad_input_is_one_line_exit_2(files, capsys, argv, word):
     argv = [a.format(plain=files["plain"]) for a in argv]
