@@ -50,6 +50,8 @@ def app(quadsym_exe, tmp_path_factory):
     done = _export(quadsym_exe, out)
     assert done.returncode == 0, done.stderr
     assert done.stderr == ""  # float by default: no warning
+    # the app flies the outer step over the firmware's attitude loop, not quadsym_inner_step
+    assert done.stdout.splitlines()[-1].startswith("attitude loop: the firmware's attitude and rate PIDs")
     return out
 
 

@@ -57,7 +57,11 @@ def _run(args):
         print(_double_warning(files), file=sys.stderr)
     for path in files:
         print(path)
-    print(attitude_loop_statement(design))  # which attitude loop the C carries (the design's [inner] or not)
+    if args.target == "crazyflie":  # the app flies the outer step only, over the firmware's own loops
+        print("attitude loop: the firmware's attitude and rate PIDs (controllerPid's) below quadsym's outer step; "
+              "quadsym_inner_step is not flown")
+    else:
+        print(attitude_loop_statement(design))  # which attitude loop the C carries (the design's [inner] or not)
     return 0
 
 
