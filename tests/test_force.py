@@ -7,6 +7,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import shutil
 from pathlib import Path
 
 import pytest
@@ -337,3 +338,38 @@ def test_a_writer_that_itself_writes_staged_nests(tmp_path):
     assert _files(out) == NEW and set(files.read_manifest(out)) == set(NEW)
     write_staged(out, True, outer, command="t")
     assert _files(out) == NEW and set(files.read_manifest(out)) == set(NEW)
+
+
+def test_a_set_with_sub_folders_is_replaced_as_a_set_and_never_follows_a_link(tmp_path):
+    """An app with ``src/`` (export-c --target crazyflie): its nested files are quadsym's too, replaced with --force;
+    a ``src`` that became a link or a file is refused, never followed out of the folder nor replaced."""
+    from quadsym.common.errors import OutputExistsError
+
+    def writer(text):
+        def write(directory):
+            (directory / "src").mkdir(parents=True)
+            (directory / "src" / "a.c").write_text(text)
+            (directory / "Makefile").write_text(text)
+            return {"a": directory / "src" / "a.c", "make": directory / "Makefile"}
+        return write
+
+    out = tmp_path / "app"
+    files.write_staged(out, False, writer("one\n"))
+    assert (out / "src" / "a.c").read_text() == "one\n" and set(files.read_manifest(out)) == {"src/a.c", "Makefile"}
+    (out / "src" / "mine.c").write_text("the user's\n")
+    with pytest.raises(OutputExistsError):
+        files.write_staged(out, False, writer("two\n"))
+    files.write_staged(out, True, writer("two\n"))
+    assert (out / "src" / "a.c").read_text() == "two\n" and (out / "src" / "mine.c").read_text() == "the user's\n"
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    shutil.move(out / "src", tmp_path / "moved")
+    (out / "src").symlink_to(elsewhere)
+    with pytest.raises(OutputExistsError, match="not a directory"):
+        files.write_staged(out, True, writer("three\n"))
+    assert list(elsewhere.iterdir()) == []
+    (out / "src").unlink()
+    (out / "src").write_text("a file\n")
+    with pytest.raises(OutputExistsError, match="not a directory"):
+        files.write_staged(out, True, writer("three\n"))
+    assert (out / "src").read_text() == "a file\n"

@@ -120,9 +120,26 @@ def read_manifest(out):
         files = data["files"]
         if data.get("format") != _FORMAT or not isinstance(files, dict):
             return {}
-        return {str(k): v for k, v in files.items() if isinstance(v, dict) and "/" not in str(k)}
+        return {str(k): v for k, v in files.items() if isinstance(v, dict) and _relative_name(str(k))}
     except (OSError, ValueError, KeyError, TypeError):  # QuadsymError is a ValueError
         return {}
+
+
+def _relative_name(name):
+    """Whether ``name`` is a relative file name inside a folder: ``a`` or ``src/a``, never ``..``, ``.`` or absolute."""
+    parts = name.split("/")
+    return bool(name) and not name.startswith("/") and "\\" not in name and all(p not in ("", ".", "..") for p in parts)
+
+
+def _parents_are_folders(out, name):
+    """Refuse a sub-folder of ``name`` (``src/`` of ``src/a``) that is a file or a link: never replaced, never
+    followed out of ``out``."""
+    parent = Path(out)
+    for part in name.split("/")[:-1]:
+        parent = parent / part
+        if parent.is_symlink() or (os.path.lexists(parent) and not parent.is_dir()):
+            raise OutputExistsError(f"--out: {parent} is not a directory (a file or a link); quadsym writes a "
+                                    "folder there")
 
 
 def _write_manifest(path, files):
@@ -198,6 +215,8 @@ def settle(out):
         for name in sorted(new):
             staged = commit / name
             if staged.is_file() and not staged.is_symlink():  # not yet renamed into place
+                _parents_are_folders(out, name)
+                (out / name).parent.mkdir(parents=True, exist_ok=True)
                 os.replace(staged, out / name)
         for name in old:
             if name not in new and _ours(out, name, old):
@@ -222,6 +241,7 @@ def _clashes(out, names, force, manifest):
     out = Path(out)
     for name in names:
         path = out / name
+        _parents_are_folders(out, name)
         if not os.path.lexists(path):
             continue
         if not force:
@@ -364,18 +384,26 @@ def _written(staging, write):
 
 
 def _staged_names(paths, directory):
-    """``{key: file name}`` of what a writer wrote: regular files directly in ``directory``."""
+    """``{key: relative name}`` of what a writer wrote: regular files in ``directory`` or its sub-folders."""
+    root = Path(directory).resolve()
     names = {}
     for key, path in paths.items():
-        path = Path(path)
-        if path.parent.resolve() != Path(directory).resolve() or path.name in (MANIFEST, COMMIT):
-            raise ValueError(f"a writer wrote {path} outside its staging folder")  # a bug, not bad input
-        names[key] = path.name
-    for entry in os.listdir(directory):
-        if entry in (MANIFEST, COMMIT) or entry.startswith(STAGE_PREFIX):
-            continue  # a writer that itself wrote through write_staged: its bookkeeping is not output
-        if entry not in names.values() and not Path(directory, entry).is_dir():
-            names[entry] = entry  # written but not returned: still part of the set
+        try:
+            name = Path(path).resolve().relative_to(root).as_posix()
+        except ValueError:
+            raise ValueError(f"a writer wrote {path} outside its staging folder") from None  # a bug, not bad input
+        if name in (MANIFEST, COMMIT) or not _relative_name(name):
+            raise ValueError(f"a writer wrote {path} outside its staging folder")
+        names[key] = name
+    for here, folders, files in os.walk(directory):
+        if Path(here).resolve() == root:
+            folders[:] = [f for f in folders if f != COMMIT and not f.startswith(STAGE_PREFIX)]
+        for entry in files:
+            name = (Path(here) / entry).resolve().relative_to(root).as_posix()
+            if name in (MANIFEST, COMMIT) or entry.startswith(STAGE_PREFIX):
+                continue  # a writer that itself wrote through write_staged: its bookkeeping is not output
+            if name not in names.values():
+                names[name] = name  # written but not returned: still part of the set
     return names
 
 

@@ -3,7 +3,7 @@
 Stages, as acados names them: **generate** (CasADi C code of the three
 Functions of ``quadsym.export.functions``, made warning-free and, for
 ``float``, real single precision), **render** (the hand-written API,
-SIL runner and build files from ``quadsym.export.c_templates``), **build** (compile
+SIL runner and build files from the template files ``quadsym/export/templates/*.in``), **build** (compile
 everything with ``-std=c99 -Wall -Wextra -Wpedantic -Werror`` in a staging
 directory) and only then **write**: the staging directory is renamed into
 place, so a failed export leaves nothing behind and an existing export is
@@ -22,8 +22,11 @@ import numpy as np
 
 from quadsym.common.errors import QuadsymError
 
-__all__ = ["ExportError", "STRICT_FLAGS", "generate_sources", "export_c", "build_export", "single_precision",
+__all__ = ["ExportError", "STRICT_FLAGS", "TARGETS", "placeholders", "generate_sources", "export_c", "build_export", "single_precision",
            "check_prefix", "with_prefix", "measure_footprint"]
+
+#: What ``export_c`` writes: the C library with its SIL, or an out-of-tree Crazyflie firmware app.
+TARGETS = ("library", "crazyflie")
 
 #: The flags every export must compile cleanly with.
 STRICT_FLAGS = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror")
@@ -224,13 +227,37 @@ def attitude_loop_statement(design):
             "(quadsym_outer_step_dt, its attitude and thrust setpoint to the vehicle's own attitude loop)")
 
 
-def render_sources(cfg, precision, sizes, footprint="Not measured (the export was written without its build check)."):
-    """The hand-written files, filled in for ``cfg`` (``footprint``: the README's code-size section)."""
+#: The hand-written files of every export, each rendered from its template (``templates/NAME.in``).
+_RENDERED = ("quadsym_config.h", "quadsym_controller.h", "quadsym_controller.c", "quadsym_sil.c", "quadsym_sil.h",
+             "sil_main.c", "Makefile", "CMakeLists.txt", "README.md")
+
+
+_NOT_MEASURED = "Not measured (the export was written without its build check)."
+
+
+def placeholders(cfg, precision, sizes, footprint=_NOT_MEASURED):
+    """The values of the templates' ``$``-placeholders for an export of ``cfg``.
+
+    Parameters
+    ----------
+    cfg : LoopConfig
+        The loop exported (design, law, rates).
+    precision : {"double", "float"}
+        The C real type.
+    sizes : dict
+        The generated code's work sizes (:func:`generate_sources`).
+    footprint : str, optional
+        The README's code-size section (Markdown), as :func:`measure_footprint` writes it.
+
+    Returns
+    -------
+    dict
+        Placeholder name -> value (``design_c``, ``design_md``: the design's name through
+        ``quadsym.common.escape``; the law, the parameter vectors and their named indices, ...).
+    """
     from quadsym.common.escape import c_comment, markdown_code
     from quadsym.common.version import __version__
-    from quadsym.export import c_templates as t
     from quadsym.export.functions import INNER_LAYOUT, OUTER_LAYOUT, inner_vector, outer_vector
-    from quadsym.sim.trajectories import FigureEight
 
     from quadsym.export.functions import outer_index as _outer_at, rules_c, rules_text
 
@@ -252,7 +279,7 @@ def render_sources(cfg, precision, sizes, footprint="Not measured (the export wa
         "tilt_index": _outer_at("tilt"), "thrust_min_index": _outer_at("thrust_min"),
         "thrust_max_index": _outer_at("thrust_max"), "period_index": _outer_at("period"),
         "att_i_index": index["att_i"], "att_limit_index": index["att_limit"],
-        "rules_c": rules_c().replace("1.5707963267948966", "1.5707963267948966" + ("F" if precision == "float" else "")),
+        "rules_c": rules_c(precision).replace("1.5707963267948966", "1.5707963267948966" + ("F" if precision == "float" else "")),
         "rules_doc": rules_text(), "footprint": footprint,
         "period": n(1.0 / cfg.rate), "version": __version__, "attitude_loop": attitude_loop_statement(cfg.design),
         "tilt": f"{outer[outer_index['tilt']]:.4g}", "thrust_min": f"{outer[outer_index['thrust_min']]:.4g}",
@@ -261,19 +288,29 @@ def render_sources(cfg, precision, sizes, footprint="Not measured (the export wa
                            "`sqrtf`) with float literals. quadsym's tests measure it against the double build "
                            "on the figure-8 (see the export's test report in quadsym's README).")
         if precision == "float" else "Double precision (IEEE binary64) throughout.",
+        "param_indices": _index_macros(OUTER_LAYOUT, "OUTER") + "\n" + _index_macros(INNER_LAYOUT, "INNER"),
         **sizes,
     }
-    files = {
-        "quadsym_config.h": t.CONFIG_H.substitute(common),
-        "quadsym_controller.h": t.CONTROLLER_H.substitute(common),
-        "quadsym_controller.c": t.CONTROLLER_C.substitute(common),
-        "quadsym_sil.c": t.SIL_C.substitute(common),
-        "quadsym_sil.h": t.SIL_H.substitute(common),
-        "sil_main.c": t.SIL_MAIN_C.substitute(common),
-        "Makefile": t.MAKEFILE.substitute(common),
-        "CMakeLists.txt": t.CMAKELISTS.substitute(common),
-        "README.md": t.README.substitute(common),
-    }
+    return common
+
+
+def _index_macros(layout, vector):
+    """``#define QUADSYM_<VECTOR>_<NAME> k`` for each entry of a parameter layout, its size and unit in a comment."""
+    lines, k = [], 0
+    for name, size, unit in layout:
+        what = f"[{size}], {unit}" if size > 1 else unit
+        lines.append(f"#define QUADSYM_{vector}_{name.upper()} {k} /* {what} */")
+        k += size
+    return "\n".join(lines)
+
+
+def render_sources(cfg, precision, sizes, footprint=_NOT_MEASURED):
+    """The hand-written files, filled in for ``cfg`` (``footprint``: the README's code-size section)."""
+    from quadsym.export.template_files import template
+    from quadsym.sim.trajectories import FigureEight
+
+    common = placeholders(cfg, precision, sizes, footprint)
+    files = {name: template(name).substitute(common) for name in _RENDERED}
     if precision == "float":
         for name in ("quadsym_controller.c", "quadsym_sil.c", "sil_main.c"):
             files[name] = files[name].replace("(quadsym_real)0.5", "(quadsym_real)0.5F")
@@ -319,7 +356,8 @@ def build_export(directory, cc="cc", extra_flags=(), target="all"):
     return proc
 
 
-def export_c(design, out, law="pid", precision="double", force=False, rate=100.0, check=True, prefix="quadsym"):
+def export_c(design, out, law="pid", precision=None, force=False, rate=100.0, check=True, prefix="quadsym",
+             target="library"):
     """Export the C controller of ``design`` into directory ``out``.
 
     Parameters
@@ -330,8 +368,9 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         Target directory. It must not exist or be empty, unless ``force``.
     law : {"pid", "backstepping"}
         The outer-loop law.
-    precision : {"double", "float"}
-        The C real type.
+    precision : {"double", "float"}, optional
+        The C real type. Default: ``"float"`` for ``target="crazyflie"`` (a single-precision FPU), else
+        ``"double"``.
     force : bool
         Replace an existing, non-empty directory.
     rate : float
@@ -343,6 +382,10 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         Name of every symbol, macro and file (``NAME_outer_step``, ``NAME_controller.h``, ...), so that
         several exports link into one binary: a C identifier of lower-case letters, digits and ``_``.
         Default ``"quadsym"``.
+    target : {"library", "crazyflie"}, optional
+        ``"library"``: the C library with its SIL and build files (the default). ``"crazyflie"``: an
+        out-of-tree Crazyflie firmware app (:mod:`quadsym.export.crazyflie`), checked against the stock
+        vehicle's limits before anything is written.
 
     Returns
     -------
@@ -352,7 +395,8 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
     Raises
     ------
     ParameterError
-        If ``law`` or ``precision`` is not one of the choices.
+        If ``law``, ``precision`` or ``target`` is not one of the choices, or (``"crazyflie"``) the rate, the
+        prefix or the design's thrust limit is not one the app can fly.
     ExportError
         If ``out`` is a file, is not empty (without ``force``), cannot be
         written, or the export does not compile (with ``check``).
@@ -362,6 +406,10 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
 
     if law not in ("pid", "backstepping"):
         raise ParameterError("--law", law, "'pid' or 'backstepping'")
+    if target not in TARGETS:
+        raise ParameterError("--target", target, " or ".join(f"'{t}'" for t in TARGETS))
+    if precision is None:
+        precision = "float" if target == "crazyflie" else "double"
     if precision not in ("double", "float"):
         raise ParameterError("--precision", precision, "'double' or 'float'")
     prefix = check_prefix(prefix)
@@ -374,18 +422,25 @@ def export_c(design, out, law="pid", precision="double", force=False, rate=100.0
         raise ExportError(f"--out: {str(out)!r} is the current directory or contains it; choose a new directory")
     _check_export_out(out, (), force)
     cfg = LoopConfig(design, law, rate=rate)
-    generated, sizes = generate_sources(cfg, precision)
-    files = {**generated, **render_sources(cfg, precision, sizes)}
-    if check:  # issue #12: the README states the size and stack the build measures
-        files = {**generated, **render_sources(cfg, precision, sizes, footprint=measure_footprint(files))}
-    files = with_prefix(files, prefix)
+    if target == "crazyflie":  # issue #22: an out-of-tree firmware app, refused before anything is written
+        from quadsym.export.crazyflie import check_crazyflie
+
+        check_crazyflie(cfg, prefix)
+        files = _crazyflie_app(cfg, precision, check)
+    else:
+        generated, sizes = generate_sources(cfg, precision)
+        files = {**generated, **render_sources(cfg, precision, sizes)}
+        if check:  # issue #12: the README states the size and stack the build measures
+            files = {**generated, **render_sources(cfg, precision, sizes, footprint=measure_footprint(files))}
+        files = with_prefix(files, prefix)
     _check_export_out(out, files, force)  # the names are known now
 
     def write(staging):
         staging.mkdir(parents=True, exist_ok=True)
         for name, text in files.items():
+            (staging / name).parent.mkdir(parents=True, exist_ok=True)  # the Crazyflie app's src/
             (staging / name).write_text(text)
-        if check:
+        if check and target == "library":  # the app builds in the firmware: crazyflie_files compiled its units
             build_export(staging)
             build_export(staging, target="clean")
         return {name: staging / name for name in files}
@@ -411,6 +466,29 @@ def _check_export_out(out, names, force):
         check_out(out, names, force, where=Path(os.path.abspath(out)).parent)
     except OutputExistsError as exc:
         raise ExportError(str(exc)) from None
+
+
+def _crazyflie_app(cfg, precision, check):
+    """The Crazyflie app's files (``quadsym.export.crazyflie``); with ``check``, quadsym's units compiled first with
+    the strict flags (and ``-Wdouble-promotion`` in float, as the firmware builds) and their footprint measured."""
+    from quadsym.export.crazyflie import LIBRARY_UNITS, app_files
+
+    generated, sizes = generate_sources(cfg, precision)
+    every = {**generated, **render_sources(cfg, precision, sizes)}
+    units = {name: every[name] for name in LIBRARY_UNITS}
+    footprint = _NOT_MEASURED
+    if check:
+        extra = ("-Wdouble-promotion",) if precision == "float" else ()
+        with tempfile.TemporaryDirectory() as tmp:
+            for name, text in units.items():
+                Path(tmp, name).write_text(text)
+            for unit in (n for n in LIBRARY_UNITS if n.endswith(".c")):
+                proc = subprocess.run(["cc", "-O2", *STRICT_FLAGS, *extra, "-c", unit, "-o", os.devnull], cwd=tmp,
+                                      capture_output=True, text=True)
+                if proc.returncode != 0:
+                    raise ExportError(f"the export does not compile: {(proc.stderr or proc.stdout).strip()[:4000]}")
+        footprint = measure_footprint(units)
+    return app_files(placeholders(cfg, precision, sizes, footprint), units)
 
 
 # ---- issue #12 (additive): prefixed exports, measured footprint ----

@@ -403,8 +403,14 @@ def check_parameters(outer, inner):
     return 0
 
 
-def rules_c():
+def rules_c(precision="double"):
     """The C of :func:`check_parameters`' rule checks (``o``, ``i``: the outer and inner arrays).
+
+    Parameters
+    ----------
+    precision : {"double", "float"}, optional
+        The export's real type. In float the range checks compare ``(double)`` of the value with the
+        same double bounds (an explicit conversion: exact, and no ``-Wdouble-promotion`` warning).
 
     Returns
     -------
@@ -417,15 +423,16 @@ def rules_c():
         first = {name: k for k, _, name, _ in reversed(list(_entries(layout)))}
         for k, label, name, _ in _entries(layout):
             rule, v = rules[name], f"{var}[{k}]"
+            d = v if precision == "double" else f"(double){v}"  # compared with a double bound
             low, high = (_c_double(b) for b in RANGES[name])
             if rule == "positive":
-                cond = f"{v} >= {low} && {v} <= {high}"
+                cond = f"{d} >= {low} && {d} <= {high}"
             elif rule == "nonnegative":
-                cond = f"{v} == 0 || ({v} >= {low} && {v} <= {high})"
+                cond = f"{v} == 0 || ({d} >= {low} && {d} <= {high})"
             elif rule == "tilt":
                 cond = f"{v} > 0 && {v} < (quadsym_real)1.5707963267948966"
             else:
-                cond = f"{v} > {var}[{first[rule.split()[1]]}] && {v} <= {high}"
+                cond = f"{v} > {var}[{first[rule.split()[1]]}] && {d} <= {high}"
             bounds = "" if rule == "tilt" else f" in [{RANGES[name][0]:g}, {RANGES[name][1]:g}]"
             lines.append(f"    if (!({cond})) return {1 + base + k}; /* {label}{bounds} */")
     return "\n".join(lines)
