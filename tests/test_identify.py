@@ -289,7 +289,7 @@ def test_outputs_are_written_and_not_overwritten_without_force(files, tmp_path):
     assert set(design["inner"]["roll"]) == {"wn", "zeta", "delay_s", "gain", "interval"}
     assert design["inner"]["pitch"]["wn"] == pytest.approx(result.axes["pitch"].params["wn"], rel=1e-5)
     assert design["inner"]["pitch"]["interval"] == result.to_json()["axes"]["pitch"]["interval"]
-    assert "fit" in (out / "identified.toml").read_text().splitlines()[2]
+    assert "fit (NRMSE" in "".join(line for line in (out / "identified.toml").read_text().splitlines()[:4])
     assert json.loads((out / "identify.json").read_text()) == json.loads(json.dumps(result.to_json()))
     assert all((out / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for f in ("fit_roll.png", "bode.png"))
     assert "| roll |" in (out / "report.md").read_text()

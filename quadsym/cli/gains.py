@@ -19,10 +19,17 @@ def _run(args):
     from quadsym.design.gains import design_gains
     from quadsym.outputs.gains_text import gains_table
 
-    gains = design_gains(design_from_args(args))
+    from quadsym.design.airframe import derived_notes
+
+    design = design_from_args(args)
+    gains = design_gains(design)
+    derived = derived_notes(design.vehicle)
     if args.json:
-        print(json.dumps(gains.to_dict()))
+        print(json.dumps({**gains.to_dict(), **({"vehicle_derived": derived} if derived else {})}))
     else:
+        if derived:  # values the design file's [vehicle] did not give: say where they come from
+            print(f"vehicle {design.vehicle.name}: values derived from the airframe (docs/design-file.md)")
+            print("\n".join(f"  {key}: {text}" for key, text in derived.items()) + "\n")
         print(gains_table(gains))
     return 0
 

@@ -17,8 +17,10 @@ def _arguments(parser):
                         help="setpoint -> angle model with gain and dead time (default second-order)")
     parser.add_argument("--window", type=float, default=30.0, metavar="S",
                         help="length of the overlapping windows fitted for the interval (s, default 30)")
-    parser.add_argument("--vehicle", default="ardrone2", metavar="NAME",
-                        help="preset whose vehicle and outer design identified.toml starts from (default ardrone2)")
+    parser.add_argument("--vehicle", metavar="FILE|NAME",
+                        help="your vehicle: a design file with its [vehicle] (docs/design-file.md) or a preset name; "
+                             "without it identified.toml falls back to the ardrone2 preset, with a warning")
+    parser.add_argument("--mass", metavar="KG", help="the vehicle's mass (kg), over the file's or preset's")
     parser.add_argument("--out", metavar="DIR", help="write identified.toml, identify.json, figures and report.md")
     parser.add_argument("--force", action="store_true", help="replace an existing --out")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -35,15 +37,28 @@ def _run(args):
             raise ParameterError("--out", args.out, "a directory name")
         if Path(args.out).exists() and not args.force:
             raise OutputExistsError(f"--out: {args.out} exists (use --force to replace it)")
-    from quadsym.design.presets import preset
+    import sys
 
-    preset(args.vehicle)  # an unknown vehicle is refused before the work
+    from quadsym.common.parsing import positive_number
+    from quadsym.design.airframe import derived_notes
+    from quadsym.identify.command import choose_vehicle
+
+    # an unknown vehicle or a bad design file is refused before the work
+    choice = choose_vehicle(args.vehicle, positive_number("--mass", args.mass, "kg"))
     result = identify(args.paths, axes=args.axis, model=args.model, window_s=args.window)
-    written = str(write_outputs(result, args.out, force=args.force, vehicle=args.vehicle)) if args.out else None
+    written = str(write_outputs(result, args.out, force=args.force, vehicle=choice)) if args.out else None
+    derived = derived_notes(choice.design.vehicle)
+    if choice.fallback and written:
+        print(f"WARNING: {choice.warning()}", file=sys.stderr)
     if args.json:
-        print(json.dumps({**result.to_json(), "out": written}))
+        vehicle = {**choice.design.vehicle.to_dict(), "preset": choice.preset, "design_file": choice.path,
+                   "fallback": choice.fallback, "derived": derived}
+        print(json.dumps({**result.to_json(), "vehicle": vehicle, "out": written}))
     else:
         print(summary(result))
+        if derived:
+            print(f"vehicle {choice.design.vehicle.name}: values derived from the airframe")
+            print("\n".join(f"  {key}: {text}" for key, text in derived.items()))
         if written:
             print(f"wrote {written}")
     return 0

@@ -15,6 +15,9 @@ all axes or a list of three for x, y, z)::
     inertia = [2.2e-3, 2.9e-3, 4.8e-3]   # kg m^2
     max_rotor_speed = 474.0   # rad/s (optional)
     motor_time_constant = 0.02   # s (optional, default 0)
+    # or, what an owner knows (quadsym.design.airframe; docs/design-file.md): instead of
+    # thrust_factor, drag_factor and inertia, max_thrust = 2.0 (N per motor) or hover_throttle = 0.4,
+    # with max_rotor_speed or motor_kv and battery_voltage; the rest derived and labelled
 
     [design]                  # required without a preset
     wn = [1.26, 1.22, 1.26]   # rad/s
@@ -54,6 +57,7 @@ from pathlib import Path
 
 from quadsym.common.errors import DesignFileError, ParameterError, QuadsymError, UnknownPresetError
 from quadsym.common.escape import NAME_RULE, check_name, toml_string
+from quadsym.design.airframe import AIRFRAME_KEYS, derive_vehicle
 from quadsym.design.inner import AXIS_KEYS, AXIS_KINDS, CHANNELS, INNER_KINDS, InnerAxis, InnerModel
 from quadsym.design.params import AXES, DEFAULT_ATTITUDE, AxisDesign, Design, Vehicle
 from quadsym.design.presets import preset
@@ -274,7 +278,7 @@ def design_from_mapping(data, source="design"):
     _check_keys("top level", data, _TOP_KEYS, source)
     vehicle_table = data.get("vehicle", {})
     design_table = data.get("design", {})
-    _check_keys("vehicle", vehicle_table, _VEHICLE_KEYS, source)
+    _check_keys("vehicle", vehicle_table, {**_VEHICLE_KEYS, **AIRFRAME_KEYS}, source)
     _check_keys("design", design_table, _DESIGN_KEYS, source)
     attitude_table = data.get("attitude", {})
     _check_keys("attitude", attitude_table, _DESIGN_KEYS, source)
@@ -294,19 +298,24 @@ def design_from_mapping(data, source="design"):
                 base = preset(data["preset"])
             except UnknownPresetError as exc:  # name the key: the message speaks of the vehicle
                 raise DesignFileError(f"{source}: preset: {exc}") from None
+            vehicle_table, notes = derive_vehicle(vehicle_table, base.vehicle, source)
             fields = {_VEHICLE_KEYS[k]: v for k, v in vehicle_table.items()}
-            vehicle = replace(base.vehicle, name=name or base.vehicle.name, **fields)
+            vehicle = replace(base.vehicle, name=name or base.vehicle.name, notes={**base.vehicle.notes, **notes},
+                              **fields)
             axes = base.axes
             attitude = base.attitude
         else:
+            vehicle_table, notes = derive_vehicle(vehicle_table, None, source, complete=True)
             missing = sorted(set(_VEHICLE_KEYS) - set(vehicle_table) - _OPTIONAL_VEHICLE_KEYS)
             if missing:
-                raise DesignFileError(f"{source}: missing key vehicle.{missing[0]} (required without a preset)")
+                alternative = " or max_thrust / hover_throttle" if missing[0] == "thrust_factor" else ""
+                raise DesignFileError(f"{source}: missing key vehicle.{missing[0]}{alternative} (required without a "
+                                      "preset)")
             for key in ("wn", "zeta"):
                 if key not in design_table:
                     raise DesignFileError(f"{source}: missing key design.{key} (required without a preset)")
             fields = {_VEHICLE_KEYS[k]: v for k, v in vehicle_table.items()}
-            vehicle = Vehicle(name=name or "custom", **fields)
+            vehicle = Vehicle(name=name or "custom", notes=notes, **fields)
             axes = None
             attitude = None
         per_axis = {k: _per_axis(k, v, source) for k, v in design_table.items()}

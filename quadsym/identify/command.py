@@ -22,7 +22,7 @@ from .segments import select_segments, windows
 from quadsym.common.files import staging_directory
 from quadsym.common.progress import status
 
-__all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs"]
+__all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs", "VehicleChoice", "choose_vehicle"]
 
 #: The axes that can be identified.
 AXES = ("roll", "pitch")
@@ -100,6 +100,88 @@ def _interval(value, lo, hi):
     """``(lo, hi)`` rounded as the values are written, still holding the rounded value."""
     v = _round(value)
     return min(_round(lo), v), max(_round(hi), v)
+
+
+#: The preset identified.toml falls back to when no vehicle is given.
+FALLBACK_PRESET = "ardrone2"
+
+
+@dataclass(frozen=True)
+class VehicleChoice:
+    """The vehicle and outer design identified.toml is written for.
+
+    Parameters
+    ----------
+    design : Design
+        The vehicle (mass, inertia, rotors) and the outer design.
+    preset : str or None
+        The preset it is, or starts from (None: a design file).
+    path : str or None
+        The design file it was read from.
+    mass : float or None
+        The mass given over it (kg).
+    fallback : bool
+        True when nothing was given and the preset stands in for the user's vehicle.
+    """
+
+    design: object
+    preset: str = None
+    path: str = None
+    mass: float = None
+    fallback: bool = False
+
+    def warning(self):
+        """The loud warning of a fallback.
+
+        Returns
+        -------
+        str or None
+            One line naming the preset and how to give one's own vehicle; None when the vehicle is the user's.
+        """
+        if not self.fallback:
+            return None
+        kept = "inertia, rotors" if self.mass is not None else "mass, inertia, rotors"
+        return (f"identify: no --vehicle given: identified.toml describes the preset {self.preset!r} "
+                f"({self.design.vehicle.mass:g} kg; its {kept} and outer design), not your vehicle; give "
+                "--vehicle FILE (a design file with your [vehicle], docs/design-file.md) or --vehicle NAME")
+
+
+def choose_vehicle(vehicle=None, mass=None):
+    """The vehicle identify writes for: a design file, a preset, or the fallback preset (with a warning).
+
+    Parameters
+    ----------
+    vehicle : str or path, optional
+        A design file (a path that exists, or ends in ``.toml``) or a preset name; default
+        :data:`FALLBACK_PRESET`, flagged as a fallback.
+    mass : float, optional
+        The vehicle's mass (kg), over the file's or preset's.
+
+    Returns
+    -------
+    VehicleChoice
+        The design and where it comes from.
+
+    Raises
+    ------
+    QuadsymError
+        An unknown preset, a bad design file or a bad mass (the parameter named).
+    """
+    from quadsym.common.checks import positive
+    from quadsym.design.design_file import load_design
+    from quadsym.design.presets import preset
+
+    text = None if vehicle is None else str(vehicle)
+    if mass is not None:
+        mass = positive("mass (--mass)", mass, "kg")
+    if text is not None and (Path(text).exists() or text.endswith(".toml") or "/" in text):
+        design, choice = load_design(text), {"path": text}
+    else:
+        name = FALLBACK_PRESET if text is None else text
+        design, choice = preset(name), {"preset": name, "fallback": text is None}
+    if mass is not None:
+        design = design.with_overrides(mass=mass)
+    return VehicleChoice(design, mass=mass, **choice)
 
 
 def _parse_axes(axes):
@@ -260,18 +342,44 @@ def summary(result):
     return "\n".join(lines)
 
 
-def _toml(result, vehicle="ardrone2"):
+def _vehicle_lines(choice):
+    """The vehicle part of identified.toml: a preset line (and the mass over it), or the file's tables."""
+    from quadsym.design.airframe import derived_notes
+    from quadsym.design.design_file import design_to_toml
+    from quadsym.design.inner import BUILTIN
+
+    if choice.path is None:
+        lines = [f"preset = {json.dumps(choice.preset)}  # the vehicle (mass, inertia, rotors) and outer design"]
+        if choice.fallback:
+            lines += ["# WARNING: replace with yours (--vehicle FILE), or give a [vehicle] and a [design] table "
+                      "(docs/design-file.md)"]
+        if choice.mass is not None:
+            lines += ["", "[vehicle]", f"mass = {choice.mass!r}  # kg, --mass"]
+        return lines
+    design = choice.design.with_inner(BUILTIN)
+    text = design_to_toml(design).splitlines()[1:]  # without its name line
+    notes = derived_notes(design.vehicle)
+    lines = [f"# the vehicle and outer design of {json.dumps(choice.path)}" +
+             (f", mass {choice.mass!r} kg (--mass)" if choice.mass is not None else "")]
+    for line in text:
+        key = line.split(" = ")[0]
+        lines.append(line + (f"  # {notes[key].splitlines()[0]}" if key in notes and " = " in line else ""))
+    return lines
+
+
+def _toml(result, vehicle=None):
+    choice = vehicle if isinstance(vehicle, VehicleChoice) else choose_vehicle(vehicle)
     fits = ", ".join(f"{a} {f.fit_percent:.1f} %" for a, f in result.axes.items())
-    lines = ["# Closed-loop attitude response (setpoint -> angle) identified by quadsym identify",
+    warning = choice.warning()
+    lines = [f"# WARNING: {warning.removeprefix('identify: ')}"] if warning else []
+    lines += ["# Closed-loop attitude response (setpoint -> angle) identified by quadsym identify",
              f"# source: {', '.join(json.dumps(s) for s in result.source)}",  # quoted: a path is data
              f"# fit (NRMSE, as MATLAB compare): {fits}",
              "# PX4 frames (NED world, FRD body); in a z-up FLU frame pitch changes sign, the parameters do not",
              "# A whole design file: `quadsym verify --design identified.toml` certifies the outer law on this",
              "# inner loop; `--outer-from-inner` takes the identified wn, zeta as the outer design (the paper's way).",
              "# [inner.<axis>.interval]: what the log pins down, the hull of the fits on its windows (identify.json).",
-             'name = "identified"',
-             f'preset = "{vehicle}"  # the vehicle (mass, inertia, rotors) and outer design: replace with yours,',
-             "                      # or give a [vehicle] and a [design] table (see examples/)",
+             'name = "identified"', *_vehicle_lines(choice),
              "", "[inner]", f'model = "{result.model}"']
     for axis, fitted in result.axes.items():
         lines += ["", f"[inner.{axis}]"]
@@ -357,7 +465,7 @@ def _report(result, data):
     return "\n".join(lines)
 
 
-def write_outputs(result, out_dir, force=False, vehicle="ardrone2"):
+def write_outputs(result, out_dir, force=False, vehicle=None):
     """Write ``identified.toml``, ``identify.json``, ``fit_<axis>.png``, ``bode.png`` and ``report.md``.
 
     The files are written into a temporary sibling directory that is then renamed to
@@ -371,8 +479,9 @@ def write_outputs(result, out_dir, force=False, vehicle="ardrone2"):
         Directory to create.
     force : bool
         Replace ``out_dir`` if it exists.
-    vehicle : str, optional
-        The preset whose vehicle and outer design ``identified.toml`` starts from.
+    vehicle : VehicleChoice or str, optional
+        The vehicle and outer design ``identified.toml`` is written for (:func:`choose_vehicle`), or a
+        preset name.
 
     Returns
     -------
