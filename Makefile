@@ -1,12 +1,15 @@
 # Two commands do all the set-up on a fresh machine:
-#   make demo   - install into .venv, regenerate and verify the default design's gains, certify it,
+#   make demo   - install quadsym alone (no test extras) into .venv, regenerate and verify the default design's gains, certify it,
 #                 fly the paper's scenarios and the fault cases in simulation, export the C controller, compile it and
 #                 fly it in the loop (SIL), write out/report.md
-#   make test   - install into .venv and run the whole test suite
+#   make test   - install quadsym with its test extras into .venv and run the whole test suite
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+# The demo's own stamp: the package and its dependencies only (the test extras, jupyter, rotorpy,
+# pyarrow and dask, are most of a 1.3 GB .venv and the demo uses none of them).
+DEMO_STAMP := $(VENV)/.installed-demo
 OUT    ?= out
 
 .PHONY: demo test test-fast notebooks activate bench errata clean
@@ -18,7 +21,14 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test]" > $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
 	touch $(STAMP)
 
-demo: $(STAMP)
+$(DEMO_STAMP): pyproject.toml
+	@echo "installing quadsym into $(VENV) (without the test extras) ..."
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e . > $(VENV)/install-demo.log 2>&1 || (cat $(VENV)/install-demo.log; exit 1)
+	touch $(DEMO_STAMP)
+
+demo: $(DEMO_STAMP)
 	mkdir -p $(OUT)
 	$(BIN)/quadsym gains | tee $(OUT)/gains.txt
 	$(BIN)/quadsym gains --json > $(OUT)/gains.json

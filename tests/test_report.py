@@ -22,7 +22,7 @@ def demo(repo, tmp_path_factory):
     stamp = root / "installed"
     stamp.touch()  # newer than pyproject.toml: the demo uses this interpreter's installation as it is
     env = {k: v for k, v in __import__("os").environ.items() if k != "PYTHONPATH"}
-    done = subprocess.run(["make", "--no-print-directory", "demo", f"OUT={out}", f"STAMP={stamp}",
+    done = subprocess.run(["make", "--no-print-directory", "demo", f"OUT={out}", f"STAMP={stamp}", f"DEMO_STAMP={stamp}",
                            f"BIN={Path(sys.executable).parent}"], cwd=repo, capture_output=True, text=True,
                           env=env, timeout=1500)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
