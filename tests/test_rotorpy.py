@@ -31,8 +31,41 @@ from quadsym.integrations.rotorpy import RotorPyController, design_from_rotorpy 
 
 @pytest.fixture(scope="module")
 def design():
-    with pytest.warns(InertiaWarning):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", InertiaWarning)  # RotorPy's stock Crazyflie is taken without a warning
         return design_from_rotorpy(quad_params)
+
+
+def test_the_stock_crazyflie_inertia_is_made_a_rigid_bodys_and_says_so(design):
+    """Cause of the InertiaWarning every run printed: RotorPy's Izz 2.89e-5 exceeds Ixx + Iyy = 2.86e-5
+    (no rigid body: Izz = sum m (x^2 + y^2) <= Ixx + Iyy). Izz is brought to the sum and noted."""
+    ixx, iyy, izz = quad_params["Ixx"], quad_params["Iyy"], quad_params["Izz"]
+    assert izz > ixx + iyy  # RotorPy's numbers (the cause), not quadsym's
+    assert design.vehicle.inertia == (ixx, iyy, ixx + iyy)
+    assert "Izz brought to the sum" in design.vehicle.notes["inertia"] and "1.05 %" in design.vehicle.notes["inertia"]
+    far = {**quad_params, "Izz": 1.2 * (ixx + iyy)}  # beyond the tolerance: still refused
+    with pytest.raises(ParameterError, match="inertia"):
+        design_from_rotorpy(far)
+
+
+def test_the_commands_do_not_depend_on_the_inertia(design):
+    """Why the change is harmless: the same states give bit-identical commands with RotorPy's inertia."""
+    from dataclasses import replace
+
+    with pytest.warns(InertiaWarning):
+        raw = replace(design, vehicle=replace(design.vehicle, inertia=(quad_params["Ixx"], quad_params["Iyy"],
+                                                                        quad_params["Izz"])))
+    rng = np.random.default_rng(4)
+    for law in ("pid", "backstepping"):
+        ours, theirs = RotorPyController(design, law=law), RotorPyController(raw, law=law)
+        for k in range(20):
+            t = 0.01 * k
+            state = {"x": rng.normal(size=3), "v": rng.normal(size=3), "q": np.array([0.0, 0.0, 0.0, 1.0]),
+                     "w": rng.normal(size=3)}
+            flat = {"x": np.zeros(3), "x_dot": np.zeros(3), "x_ddot": np.zeros(3), "x_dddot": np.zeros(3),
+                    "x_ddddot": np.zeros(3), "yaw": 0.0, "yaw_dot": 0.0, "yaw_ddot": 0.0}
+            a, b = ours.update(t, state, flat), theirs.update(t, state, flat)
+            assert a["cmd_thrust"] == b["cmd_thrust"] and np.array_equal(a["cmd_q"], b["cmd_q"])
 
 
 def fly(controller, trajectory, t_final, start=None):

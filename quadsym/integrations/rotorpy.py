@@ -36,23 +36,46 @@ def design_from_rotorpy(quad_params, base=None, name="rotorpy"):
     Returns
     -------
     Design
-        The vehicle as RotorPy simulates it (an inertia within quadsym's triangle tolerance is
-        accepted with a warning, as RotorPy's Crazyflie's is).
+        The vehicle as RotorPy simulates it, but for an inertia that breaks the rigid-body triangle
+        inequality by less than quadsym's tolerance (RotorPy's stock Crazyflie: Izz = 2.89e-5 kg m^2,
+        1.05 % above Ixx + Iyy = 2.86e-5): that moment is brought to the sum of the other two (the
+        flat-body bound), the change recorded in ``vehicle.notes["inertia"]``. Nothing flown changes:
+        under ``cmd_ctatt`` RotorPy's own attitude loop acts on RotorPy's own inertia, and quadsym's
+        outer law's commands do not depend on the inertia (tests/test_rotorpy.py checks it).
     """
-    from quadsym.design.params import Design, Vehicle
+    from quadsym.design.params import INERTIA_TOLERANCE, Design, Vehicle
     from quadsym.design.presets import preset
 
     base = preset("crazyflie") if base is None else base
     try:
         arm = float(np.linalg.norm(np.asarray(quad_params["rotor_pos"]["r1"], dtype=float)))
+        given = (quad_params["Ixx"], quad_params["Iyy"], quad_params["Izz"])
+        inertia, notes = _rigid_body_inertia(given, INERTIA_TOLERANCE)
         vehicle = Vehicle(name, mass=quad_params["mass"], arm_length=arm, thrust_factor=quad_params["k_eta"],
-                          drag_factor=quad_params["k_m"],
-                          inertia=(quad_params["Ixx"], quad_params["Iyy"], quad_params["Izz"]), gravity=9.81,
+                          drag_factor=quad_params["k_m"], inertia=inertia, gravity=9.81,
                           max_rotor_speed=quad_params["rotor_speed_max"],
-                          motor_time_constant=quad_params.get("tau_m", 0.0))
+                          motor_time_constant=quad_params.get("tau_m", 0.0), notes=notes)
     except KeyError as exc:
         raise ParameterError("quad_params", sorted(quad_params), f"RotorPy vehicle parameters with {exc}") from None
     return Design(vehicle, base.x, base.y, base.z, name=name, attitude=base.attitude)
+
+
+def _rigid_body_inertia(inertia, tolerance):
+    """``inertia`` with a moment that exceeds the sum of the other two by at most ``tolerance`` (a fraction)
+    brought down to that sum, and the note that says so; a larger excess is left for Vehicle to refuse."""
+    try:
+        moments = [float(v) for v in inertia]
+    except (TypeError, ValueError):
+        return inertia, {}
+    for k, axis in enumerate(("Ixx", "Iyy", "Izz")):
+        rest = sum(moments) - moments[k]
+        if rest > 0 and 0 < moments[k] / rest - 1.0 <= tolerance:
+            note = (f"RotorPy's (Ixx, Iyy, Izz) = {tuple(inertia)} kg m^2 with {axis} brought to the sum of the "
+                    f"other two, {rest:.6g} (a rigid body has at most the sum; RotorPy's exceeds it by "
+                    f"{100 * (moments[k] / rest - 1):.3g} %); unused by the commands of cmd_ctatt")
+            moments[k] = rest
+            return tuple(moments), {"inertia": note}
+    return inertia, {}
 
 
 class RotorPyController:
