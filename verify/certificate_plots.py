@@ -5,6 +5,8 @@ import numpy as np
 __all__ = ["pole_plot", "lyapunov_plot", "step_plot", "bode_plot", "nyquist_plot"]
 
 _COLOURS = {"x": "tab:blue", "y": "tab:orange", "z": "tab:green"}
+#: One line style per axis as well as a colour: equal loops (x and y often are) draw one curve over another.
+_STYLES = {"x": "-", "y": "--", "z": ":"}
 
 
 def pole_plot(cert, path):
@@ -87,14 +89,15 @@ def lyapunov_plot(cert, path):
 
     gains = cert.figures["gains"]
     m = gains.design.vehicle.mass
-    fig = Figure(figsize=(7, 4.2), layout="constrained")
+    fig = Figure(figsize=(7, 4.8), layout="constrained")
     ax = fig.subplots()
     t = np.linspace(0, 15, 600)
     for axis, g in gains.axes.items():
         a = np.array([[-g.kr / m, -g.ki / m], [1.0, 0.0]])
         states = np.array([expm(a * tt) @ np.array([1.0, 0.0]) for tt in t])
         lyap = 0.5 * states[:, 0] ** 2 + 0.5 * g.ki / m * states[:, 1] ** 2
-        ax.semilogy(t, lyap, label=f"error dynamics (12), {axis}, r(0) = 1")
+        ax.semilogy(t, lyap, color=_COLOURS[axis], ls=_STYLES[axis], lw={"x": 2.4, "y": 1.6, "z": 1.6}[axis],
+                    label=f"error dynamics (12), {axis}, r(0) = 1")
     if "flight" in cert.figures:
         f = cert.figures["flight"]
         ax.semilogy(f["t"] - f["t"][0], np.maximum(f["L"], 1e-16), color="k", lw=1,
@@ -103,7 +106,7 @@ def lyapunov_plot(cert, path):
     ax.set_ylabel("L")
     ax.set_title("Lyapunov function (46) with P1 = I, P2 = K_i/m (49)")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    fig.legend(fontsize=8, loc="outside lower center")  # below the axes: never on the curves
     fig.savefig(path, dpi=110)
 
 
@@ -176,7 +179,7 @@ def bode_plot(cert, path):
     from matplotlib.figure import Figure
 
     loops, w = _frequencies(cert)
-    fig = Figure(figsize=(8, 6.4), layout="constrained")
+    fig = Figure(figsize=(8, 7.2), layout="constrained")
     mag_ax, phase_ax = fig.subplots(2, 1, sharex=True)
     for axis, loop in loops.items():
         response = loop.response(w)
@@ -185,13 +188,12 @@ def bode_plot(cert, path):
         phase -= 360.0 * np.round((phase[0] + 270.0) / 360.0)
         m = cert.margins["axes"][axis]
         colour = _COLOURS[axis]
-        mag_ax.semilogx(w, 20 * np.log10(np.abs(response)), color=colour,
-                        label=f"{axis}: GM {m['gain_margin_db']:.1f} dB, PM {m['phase_margin_deg']:.1f} deg, "
-                              f"delay margin {m['delay_margin_s']:.3f} s")
-        phase_ax.semilogx(w, phase, color=colour)
-        if np.isfinite(m["crossover_rad_s"]):
-            mag_ax.axvline(m["crossover_rad_s"], color=colour, lw=0.6, ls=":")
-            phase_ax.axvline(m["crossover_rad_s"], color=colour, lw=0.6, ls=":")
+        magnitude = 20 * np.log10(np.abs(response))
+        mag_ax.semilogx(w, magnitude, color=colour, ls=_STYLES[axis], lw=1.4,
+                        label=f"{axis}: GM {m['gain_margin_db']:.1f} dB (lower {m['gain_reduction_margin_db']:.1f} dB), "
+                              f"PM {m['phase_margin_deg']:.1f} deg, delay margin {m['delay_margin_s']:.3f} s")
+        phase_ax.semilogx(w, phase, color=colour, ls=_STYLES[axis], lw=1.4)
+        _margin_markers(mag_ax, phase_ax, axis, w, magnitude, phase, m["crossover_rad_s"])
     mag_ax.axhline(0, color="k", lw=0.8)
     phase_ax.axhline(-180, color="k", lw=0.8)
     mag_ax.set_ylabel("|L| (dB)")
@@ -200,8 +202,30 @@ def bode_plot(cert, path):
     mag_ax.set_title("Loop transfer per axis, broken at the acceleration command (continuous, delays exact)")
     mag_ax.grid(True, which="both", alpha=0.3)
     phase_ax.grid(True, which="both", alpha=0.3)
-    mag_ax.legend(fontsize=7)
+    fig.legend(fontsize=7, loc="outside lower center")  # below the axes: never on the curves
     fig.savefig(path, dpi=110)
+
+
+def _margin_markers(mag_ax, phase_ax, axis, w, magnitude, phase, crossover):
+    """GM and PM drawn where they are read: a bar from |L| to 0 dB at each -180 deg crossing (the upper and the
+    lower gain margin), a bar from -180 deg to arg L at the gain crossover; gid ``gm-<axis>`` / ``pm-<axis>``."""
+    colour = _COLOURS[axis]
+    shift = (4, {"x": 9, "y": 0, "z": -9}[axis])  # the axes' labels stacked, not on top of one another
+    logw = np.log(w)
+    gap = phase + 180.0
+    for i in np.flatnonzero(np.sign(gap[:-1]) * np.sign(gap[1:]) < 0):
+        share = gap[i] / (gap[i] - gap[i + 1])
+        at = float(np.exp(logw[i] + share * (logw[i + 1] - logw[i])))
+        level = float(magnitude[i] + share * (magnitude[i + 1] - magnitude[i]))
+        mag_ax.plot([at, at], [level, 0.0], color=colour, lw=2.2, marker="_", ms=8, gid=f"gm-{axis}")
+        mag_ax.annotate(f"GM {-level:.1f} dB", (at, level / 2), xytext=shift, textcoords="offset points",
+                        fontsize=6, color=colour, va="center")
+    if np.isfinite(crossover):
+        at_phase = float(np.interp(np.log(crossover), logw, phase))
+        phase_ax.plot([crossover, crossover], [-180.0, at_phase], color=colour, lw=2.2, marker="_", ms=8,
+                      gid=f"pm-{axis}")
+        phase_ax.annotate(f"PM {at_phase + 180:.1f} deg", (crossover, (at_phase - 180) / 2), xytext=shift,
+                          textcoords="offset points", fontsize=6, color=colour, va="center")
 
 
 def nyquist_plot(cert, path):

@@ -40,9 +40,14 @@ def histogram_plot(result, path):
         ax.set_ylabel("flights")
         ax.grid(True, alpha=0.3)
     s = result.summary
-    kinds = s["failures"] or {"none": 0}
-    axes[-1].bar(list(kinds), list(kinds.values()), color="tab:red")
-    axes[-1].set_ylabel("failed flights")
+    if s["failures"]:
+        axes[-1].bar(list(s["failures"]), list(s["failures"].values()), color="tab:red")
+        axes[-1].set_ylabel("failed flights")
+    else:  # said, not an empty bar chart
+        axes[-1].text(0.5, 0.5, f"no failures\nin {s['flights']} flights", ha="center", va="center",
+                      transform=axes[-1].transAxes, fontsize=11)
+        axes[-1].set_xticks([])
+        axes[-1].set_yticks([])
     axes[-1].set_title("failures by kind", fontsize=9)
     low, high = s["clopper_pearson"]
     fig.suptitle(f"{s['flights']} flights, {result.spec.scenario}, {result.spec.controller}: success "
@@ -120,7 +125,8 @@ def worst_paths_plot(result, path):
     by_index = {r["flight"]: r for r in result.records}
     for k, flight in result.worst.items():
         r = by_index[k]
-        label = f"flight {k} (seed {r['seed']}): {r['failure']}, max error {r['max_error_m']:.3g} m"
+        outcome = "succeeded" if r["failure"] in (None, "none") else f"failed ({r['failure']})"
+        label = f"flight {k} (seed {r['seed']}): {outcome}, max error {r['max_error_m']:.3g} m"
         line, = ax.plot(flight.position[:, 0], flight.position[:, 1], lw=1, label=label)
         ax.plot(flight.desired_position[:, 0], flight.desired_position[:, 1], lw=0.8, ls="--", color=line.get_color())
     ax.set_xlabel("x (m)")

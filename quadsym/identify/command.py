@@ -22,7 +22,8 @@ from .segments import select_segments, windows
 from quadsym.common.files import staging_directory
 from quadsym.common.progress import status
 
-__all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs", "VehicleChoice", "choose_vehicle"]
+__all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs", "VehicleChoice", "choose_vehicle",
+           "zoom_window"]
 
 #: The axes that can be identified.
 AXES = ("roll", "pitch")
@@ -391,21 +392,69 @@ def _toml(result, vehicle=None):
     return "\n".join(lines) + "\n"
 
 
+#: Length of the zoomed window of a fit figure (s): a few steps of the setpoint, so the fit can be judged by eye.
+ZOOM_S = 8.0
+
+
+def zoom_window(result, axis, length=ZOOM_S):
+    """The stretch a fit figure zooms on: ``length`` s of the used segments where the setpoint varies most.
+
+    Parameters
+    ----------
+    result : IdentificationResult
+        What :func:`identify` returned.
+    axis : str
+        The axis.
+    length : float, optional
+        The window's length (s); a shorter segment is shown whole.
+
+    Returns
+    -------
+    tuple
+        ``(segment index, t0, t1)``, times on the log clock (s).
+    """
+    best = None
+    for k, s in enumerate(result.details[axis]["used"]):
+        n = max(2, min(s.t.size, int(round(length / result.dt))))
+        for i0 in range(0, s.t.size - n + 1, max(1, n // 4)):
+            spread = float(np.std(s.setpoints[axis][i0:i0 + n]))
+            if best is None or spread > best[0]:
+                best = (spread, k, float(s.t[i0]), float(s.t[i0 + n - 1]))
+    return best[1:]
+
+
 def _fit_figure(result, axis, path):
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(9, 5.5), layout="constrained")
-    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1))
+    fig = Figure(figsize=(12, 5.5), layout="constrained")
+    (top, zoom), (bottom, zoom_res) = fig.subplots(2, 2, height_ratios=(3, 1), width_ratios=(3, 2))
+    top.sharex(bottom)
+    zoom.sharex(zoom_res)
+    segment, t0, t1 = zoom_window(result, axis)
     for i, (s, yhat) in enumerate(zip(result.details[axis]["used"], result.axes[axis].modelled)):
-        top.plot(s.t, s.setpoints[axis], color="0.6", lw=0.8, label="setpoint" if i == 0 else None)
-        top.plot(s.t, s.angles[axis], color="C0", lw=1.0, label="measured" if i == 0 else None)
-        top.plot(s.t, yhat, color="C1", lw=1.0, ls="--", label="model" if i == 0 else None)
-        bottom.plot(s.t, s.angles[axis] - yhat, color="C3", lw=0.8)
+        for ax, res in ((top, bottom), (zoom, zoom_res)):
+            if ax is zoom and i != segment:
+                continue
+            ax.plot(s.t, s.setpoints[axis], color="0.6", lw=0.8, label="setpoint" if i == segment else None)
+            ax.plot(s.t, s.angles[axis], color="C0", lw=1.0, label="measured" if i == segment else None)
+            ax.plot(s.t, yhat, color="C1", lw=1.0, ls="--", label="model" if i == segment else None)
+            res.plot(s.t, s.angles[axis] - yhat, color="C3", lw=0.8)
+    top.axvspan(t0, t1, color="C2", alpha=0.15, lw=0, label="zoomed")
+    zoom.set_xlim(t0, t1)
+    inside = [(s.t >= t0) & (s.t <= t1) for s in result.details[axis]["used"][segment:segment + 1]][0]
+    s, yhat = result.details[axis]["used"][segment], result.axes[axis].modelled[segment]
+    shown = np.concatenate([s.setpoints[axis][inside], s.angles[axis][inside], yhat[inside]])
+    pad = 0.1 * max(float(np.ptp(shown)), 1e-6)
+    zoom.set_ylim(shown.min() - pad, shown.max() + pad)
+    residual = (s.angles[axis] - yhat)[inside]
+    zoom_res.set_ylim(residual.min() - pad / 4, residual.max() + pad / 4)
     top.set_ylabel(f"{axis} (rad)")
-    top.set_title(f"{axis}: {result.model} model, fit {result.axes[axis].fit_percent:.1f} %")
-    top.legend(loc="upper right")
+    top.set_title(f"{axis}: {result.model} model, fit {result.axes[axis].fit_percent:.1f} %, whole flight")
+    zoom.set_title(f"zoom: {t1 - t0:.1f} s where the setpoint moves most")
+    fig.legend(*top.get_legend_handles_labels(), loc="outside lower center", ncols=4)
     bottom.set_ylabel("residual (rad)")
     bottom.set_xlabel("time (s, log clock)")
+    zoom_res.set_xlabel("time (s, log clock)")
     fig.savefig(path, dpi=110)
 
 
@@ -415,16 +464,16 @@ def _bode_figure(result, path):
     w = np.logspace(-1, 3, 500)
     fig = Figure(figsize=(8, 6), layout="constrained")
     mag, phase = fig.subplots(2, 1, sharex=True)
-    for axis, fitted in result.axes.items():
+    for (axis, fitted), style in zip(result.axes.items(), ("-", "--")):  # roll and pitch: often alike
         g = frequency_response(result.model, fitted.params, w)
-        mag.semilogx(w, 20 * np.log10(np.abs(g)), label=axis)
-        phase.semilogx(w, np.degrees(np.unwrap(np.angle(g))), label=axis)
+        mag.semilogx(w, 20 * np.log10(np.abs(g)), ls=style, lw=1.4, label=axis)
+        phase.semilogx(w, np.degrees(np.unwrap(np.angle(g))), ls=style, lw=1.4, label=axis)
     mag.set_ylabel("magnitude (dB)")
     phase.set_ylabel("phase (deg)")
     phase.set_ylim(-540, 10)
     phase.set_xlabel("angular frequency (rad/s)")
     mag.set_title("identified closed-loop response setpoint -> angle (dead time exact)")
-    mag.legend()
+    fig.legend(*mag.get_legend_handles_labels(), loc="outside right center")
     fig.savefig(path, dpi=110)
 
 
