@@ -441,8 +441,8 @@ def _fit_figure(result, axis, path):
             res.plot(s.t, s.angles[axis] - yhat, color="C3", lw=0.8)
     top.axvspan(t0, t1, color="C2", alpha=0.15, lw=0, label="zoomed")
     zoom.set_xlim(t0, t1)
-    inside = [(s.t >= t0) & (s.t <= t1) for s in result.details[axis]["used"][segment:segment + 1]][0]
     s, yhat = result.details[axis]["used"][segment], result.axes[axis].modelled[segment]
+    inside = (s.t >= t0) & (s.t <= t1)
     shown = np.concatenate([s.setpoints[axis][inside], s.angles[axis][inside], yhat[inside]])
     pad = 0.1 * max(float(np.ptp(shown)), 1e-6)
     zoom.set_ylim(shown.min() - pad, shown.max() + pad)
