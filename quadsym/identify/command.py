@@ -19,7 +19,8 @@ from .logs import read_logs
 from .segments import select_segments, windows
 from quadsym.common.progress import status
 
-__all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs"]
+__all__ = ["AXES", "IdentificationResult", "identify", "summary", "write_outputs", "VehicleChoice", "choose_vehicle",
+           "zoom_window"]
 
 #: The axes that can be identified.
 AXES = ("roll", "pitch")
@@ -97,6 +98,88 @@ def _interval(value, lo, hi):
     """``(lo, hi)`` rounded as the values are written, still holding the rounded value."""
     v = _round(value)
     return min(_round(lo), v), max(_round(hi), v)
+
+
+#: The preset identified.toml falls back to when no vehicle is given.
+FALLBACK_PRESET = "ardrone2"
+
+
+@dataclass(frozen=True)
+class VehicleChoice:
+    """The vehicle and outer design identified.toml is written for.
+
+    Parameters
+    ----------
+    design : Design
+        The vehicle (mass, inertia, rotors) and the outer design.
+    preset : str or None
+        The preset it is, or starts from (None: a design file).
+    path : str or None
+        The design file it was read from.
+    mass : float or None
+        The mass given over it (kg).
+    fallback : bool
+        True when nothing was given and the preset stands in for the user's vehicle.
+    """
+
+    design: object
+    preset: str = None
+    path: str = None
+    mass: float = None
+    fallback: bool = False
+
+    def warning(self):
+        """The loud warning of a fallback.
+
+        Returns
+        -------
+        str or None
+            One line naming the preset and how to give one's own vehicle; None when the vehicle is the user's.
+        """
+        if not self.fallback:
+            return None
+        kept = "inertia, rotors" if self.mass is not None else "mass, inertia, rotors"
+        return (f"identify: no --vehicle given: identified.toml describes the preset {self.preset!r} "
+                f"({self.design.vehicle.mass:g} kg; its {kept} and outer design), not your vehicle; give "
+                "--vehicle FILE (a design file with your [vehicle], docs/design-file.md) or --vehicle NAME")
+
+
+def choose_vehicle(vehicle=None, mass=None):
+    """The vehicle identify writes for: a design file, a preset, or the fallback preset (with a warning).
+
+    Parameters
+    ----------
+    vehicle : str or path, optional
+        A design file (a path that exists, or ends in ``.toml``) or a preset name; default
+        :data:`FALLBACK_PRESET`, flagged as a fallback.
+    mass : float, optional
+        The vehicle's mass (kg), over the file's or preset's.
+
+    Returns
+    -------
+    VehicleChoice
+        The design and where it comes from.
+
+    Raises
+    ------
+    QuadsymError
+        An unknown preset, a bad design file or a bad mass (the parameter named).
+    """
+    from quadsym.common.checks import positive
+    from quadsym.design.design_file import load_design
+    from quadsym.design.presets import preset
+
+    text = None if vehicle is None else str(vehicle)
+    if mass is not None:
+        mass = positive("mass (--mass)", mass, "kg")
+    if text is not None and (Path(text).exists() or text.endswith(".toml") or "/" in text):
+        design, choice = load_design(text), {"path": text}
+    else:
+        name = FALLBACK_PRESET if text is None else text
+        design, choice = preset(name), {"preset": name, "fallback": text is None}
+    if mass is not None:
+        design = design.with_overrides(mass=mass)
+    return VehicleChoice(design, mass=mass, **choice)
 
 
 def _parse_axes(axes):
@@ -257,18 +340,44 @@ def summary(result):
     return "\n".join(lines)
 
 
-def _toml(result, vehicle="ardrone2"):
+def _vehicle_lines(choice):
+    """The vehicle part of identified.toml: a preset line (and the mass over it), or the file's tables."""
+    from quadsym.design.airframe import derived_notes
+    from quadsym.design.design_file import design_to_toml
+    from quadsym.design.inner import BUILTIN
+
+    if choice.path is None:
+        lines = [f"preset = {json.dumps(choice.preset)}  # the vehicle (mass, inertia, rotors) and outer design"]
+        if choice.fallback:
+            lines += ["# WARNING: replace with yours (--vehicle FILE), or give a [vehicle] and a [design] table "
+                      "(docs/design-file.md)"]
+        if choice.mass is not None:
+            lines += ["", "[vehicle]", f"mass = {choice.mass!r}  # kg, --mass"]
+        return lines
+    design = choice.design.with_inner(BUILTIN)
+    text = design_to_toml(design).splitlines()[1:]  # without its name line
+    notes = derived_notes(design.vehicle)
+    lines = [f"# the vehicle and outer design of {json.dumps(choice.path)}" +
+             (f", mass {choice.mass!r} kg (--mass)" if choice.mass is not None else "")]
+    for line in text:
+        key = line.split(" = ")[0]
+        lines.append(line + (f"  # {notes[key].splitlines()[0]}" if key in notes and " = " in line else ""))
+    return lines
+
+
+def _toml(result, vehicle=None):
+    choice = vehicle if isinstance(vehicle, VehicleChoice) else choose_vehicle(vehicle)
     fits = ", ".join(f"{a} {f.fit_percent:.1f} %" for a, f in result.axes.items())
-    lines = ["# Closed-loop attitude response (setpoint -> angle) identified by quadsym identify",
+    warning = choice.warning()
+    lines = [f"# WARNING: {warning.removeprefix('identify: ')}"] if warning else []
+    lines += ["# Closed-loop attitude response (setpoint -> angle) identified by quadsym identify",
              f"# source: {', '.join(json.dumps(s) for s in result.source)}",  # quoted: a path is data
              f"# fit (NRMSE, as MATLAB compare): {fits}",
              "# PX4 frames (NED world, FRD body); in a z-up FLU frame pitch changes sign, the parameters do not",
              "# A whole design file: `quadsym verify --design identified.toml` certifies the outer law on this",
              "# inner loop; `--outer-from-inner` takes the identified wn, zeta as the outer design (the paper's way).",
              "# [inner.<axis>.interval]: what the log pins down, the hull of the fits on its windows (identify.json).",
-             'name = "identified"',
-             f'preset = "{vehicle}"  # the vehicle (mass, inertia, rotors) and outer design: replace with yours,',
-             "                      # or give a [vehicle] and a [design] table (see examples/)",
+             'name = "identified"', *_vehicle_lines(choice),
              "", "[inner]", f'model = "{result.model}"']
     for axis, fitted in result.axes.items():
         lines += ["", f"[inner.{axis}]"]
@@ -280,21 +389,69 @@ def _toml(result, vehicle="ardrone2"):
     return "\n".join(lines) + "\n"
 
 
+#: Length of the zoomed window of a fit figure (s): a few steps of the setpoint, so the fit can be judged by eye.
+ZOOM_S = 8.0
+
+
+def zoom_window(result, axis, length=ZOOM_S):
+    """The stretch a fit figure zooms on: ``length`` s of the used segments where the setpoint varies most.
+
+    Parameters
+    ----------
+    result : IdentificationResult
+        What :func:`identify` returned.
+    axis : str
+        The axis.
+    length : float, optional
+        The window's length (s); a shorter segment is shown whole.
+
+    Returns
+    -------
+    tuple
+        ``(segment index, t0, t1)``, times on the log clock (s).
+    """
+    best = None
+    for k, s in enumerate(result.details[axis]["used"]):
+        n = max(2, min(s.t.size, int(round(length / result.dt))))
+        for i0 in range(0, s.t.size - n + 1, max(1, n // 4)):
+            spread = float(np.std(s.setpoints[axis][i0:i0 + n]))
+            if best is None or spread > best[0]:
+                best = (spread, k, float(s.t[i0]), float(s.t[i0 + n - 1]))
+    return best[1:]
+
+
 def _fit_figure(result, axis, path):
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(9, 5.5), layout="constrained")
-    top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1))
+    fig = Figure(figsize=(12, 5.5), layout="constrained")
+    (top, zoom), (bottom, zoom_res) = fig.subplots(2, 2, height_ratios=(3, 1), width_ratios=(3, 2))
+    top.sharex(bottom)
+    zoom.sharex(zoom_res)
+    segment, t0, t1 = zoom_window(result, axis)
     for i, (s, yhat) in enumerate(zip(result.details[axis]["used"], result.axes[axis].modelled)):
-        top.plot(s.t, s.setpoints[axis], color="0.6", lw=0.8, label="setpoint" if i == 0 else None)
-        top.plot(s.t, s.angles[axis], color="C0", lw=1.0, label="measured" if i == 0 else None)
-        top.plot(s.t, yhat, color="C1", lw=1.0, ls="--", label="model" if i == 0 else None)
-        bottom.plot(s.t, s.angles[axis] - yhat, color="C3", lw=0.8)
+        for ax, res in ((top, bottom), (zoom, zoom_res)):
+            if ax is zoom and i != segment:
+                continue
+            ax.plot(s.t, s.setpoints[axis], color="0.6", lw=0.8, label="setpoint" if i == segment else None)
+            ax.plot(s.t, s.angles[axis], color="C0", lw=1.0, label="measured" if i == segment else None)
+            ax.plot(s.t, yhat, color="C1", lw=1.0, ls="--", label="model" if i == segment else None)
+            res.plot(s.t, s.angles[axis] - yhat, color="C3", lw=0.8)
+    top.axvspan(t0, t1, color="C2", alpha=0.15, lw=0, label="zoomed")
+    zoom.set_xlim(t0, t1)
+    s, yhat = result.details[axis]["used"][segment], result.axes[axis].modelled[segment]
+    inside = (s.t >= t0) & (s.t <= t1)
+    shown = np.concatenate([s.setpoints[axis][inside], s.angles[axis][inside], yhat[inside]])
+    pad = 0.1 * max(float(np.ptp(shown)), 1e-6)
+    zoom.set_ylim(shown.min() - pad, shown.max() + pad)
+    residual = (s.angles[axis] - yhat)[inside]
+    zoom_res.set_ylim(residual.min() - pad / 4, residual.max() + pad / 4)
     top.set_ylabel(f"{axis} (rad)")
-    top.set_title(f"{axis}: {result.model} model, fit {result.axes[axis].fit_percent:.1f} %")
-    top.legend(loc="upper right")
+    top.set_title(f"{axis}: {result.model} model, fit {result.axes[axis].fit_percent:.1f} %, whole flight")
+    zoom.set_title(f"zoom: {t1 - t0:.1f} s where the setpoint moves most")
+    fig.legend(*top.get_legend_handles_labels(), loc="outside lower center", ncols=4)
     bottom.set_ylabel("residual (rad)")
     bottom.set_xlabel("time (s, log clock)")
+    zoom_res.set_xlabel("time (s, log clock)")
     fig.savefig(path, dpi=110)
 
 
@@ -304,16 +461,16 @@ def _bode_figure(result, path):
     w = np.logspace(-1, 3, 500)
     fig = Figure(figsize=(8, 6), layout="constrained")
     mag, phase = fig.subplots(2, 1, sharex=True)
-    for axis, fitted in result.axes.items():
+    for (axis, fitted), style in zip(result.axes.items(), ("-", "--")):  # roll and pitch: often alike
         g = frequency_response(result.model, fitted.params, w)
-        mag.semilogx(w, 20 * np.log10(np.abs(g)), label=axis)
-        phase.semilogx(w, np.degrees(np.unwrap(np.angle(g))), label=axis)
+        mag.semilogx(w, 20 * np.log10(np.abs(g)), ls=style, lw=1.4, label=axis)
+        phase.semilogx(w, np.degrees(np.unwrap(np.angle(g))), ls=style, lw=1.4, label=axis)
     mag.set_ylabel("magnitude (dB)")
     phase.set_ylabel("phase (deg)")
     phase.set_ylim(-540, 10)
     phase.set_xlabel("angular frequency (rad/s)")
     mag.set_title("identified closed-loop response setpoint -> angle (dead time exact)")
-    mag.legend()
+    fig.legend(*mag.get_legend_handles_labels(), loc="outside right center")
     fig.savefig(path, dpi=110)
 
 
@@ -370,7 +527,7 @@ def output_names(axes):
     return ["identified.toml", "identify.json", *(f"fit_{axis}.png" for axis in axes), "bode.png", "report.md"]
 
 
-def write_outputs(result, out_dir, force=False, vehicle="ardrone2"):
+def write_outputs(result, out_dir, force=False, vehicle=None):
     """Write ``identified.toml``, ``identify.json``, ``fit_<axis>.png``, ``bode.png`` and ``report.md``.
 
     The files are written as one set (:func:`quadsym.common.files.write_staged`): staged, then
@@ -386,8 +543,9 @@ def write_outputs(result, out_dir, force=False, vehicle="ardrone2"):
         Directory to write into (created if missing).
     force : bool
         Replace quadsym's own files of a previous run.
-    vehicle : str, optional
-        The preset whose vehicle and outer design ``identified.toml`` starts from.
+    vehicle : VehicleChoice or str, optional
+        The vehicle and outer design ``identified.toml`` is written for (:func:`choose_vehicle`), or a
+        preset name.
 
     Returns
     -------
