@@ -372,3 +372,23 @@ def test_the_certificate_prints_no_margin_for_an_unstable_loop(tmp_path):
     row = next(line for line in text.splitlines() if line.startswith("| x |"))
     assert "none" in row and "unstable" in row
     assert row.count("none") == 4  # gain, gain reduction, phase and delay margin: none printed as a number
+
+
+def test_a_short_delay_keeps_the_sampled_loop_finite_and_near_the_undelayed_one():
+    """A 0.3 ms delay (an interval's sample near 0): pade(delay, 6)'s coefficients span delay^6 and its
+    realisation overflowed the zero-order hold; the scaled realisation gives the undelayed loop's poles
+    to within the delay's effect, and the 0.01 s delay's sampled outer loop stays a small deviation."""
+    g = design_gains(DESIGN).x
+    base = mg.sampled_inner_axis_poles(G, g.p, g.i, g.d, 100.0, _second_order(lag=0.072).channel("x"))
+    short = mg.sampled_inner_axis_poles(G, g.p, g.i, g.d, 100.0, _second_order(lag=0.072, delay=3e-4).channel("x"))
+    assert np.all(np.isfinite(short))
+    slow = lambda z: np.sort_complex(z[np.abs(z) > 0.5])  # noqa: E731 - the loop's poles, not the Pade ones
+    assert np.allclose(slow(short)[:base.size], slow(base)[:base.size], atol=2e-3)
+    # the same Pade approximation, unscaled, is what python-control's tf gives: equal frequency response
+    plant = axis_plant_state_space(_second_order(lag=0.072, delay=0.01).channel("x"))
+    s = 1j * np.array([0.5, 5.0, 50.0])
+    num, den = ct.pade(0.01, PADE_ORDER)
+    channel = _second_order(lag=0.072).channel("x")
+    expected = np.polyval(num, s) / np.polyval(den, s) * channel.response(s.imag) / s**2
+    got = np.array([complex(plant(x)[0, 0]) for x in s])
+    assert np.allclose(got, expected, rtol=1e-9)

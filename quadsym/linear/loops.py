@@ -283,9 +283,14 @@ def axis_plant_state_space(channel, pade_order=PADE_ORDER):
     import control as ct
 
     g, delay = inner_channel_transfer(channel)
-    if delay > 0:
-        g = g * ct.tf(*ct.pade(delay, pade_order))
     inner = ct.ss(g)
+    if delay > 0:
+        # the Pade approximation realised in scaled time: pade(1, n) with A / delay, B / delay. The
+        # coefficients of pade(delay, n) span delay^n, and a short delay made the realisation (and its
+        # zero-order-hold discretisation) overflow
+        unit = ct.ss(ct.tf(*ct.pade(1.0, pade_order)))
+        scaled = ct.ss(np.asarray(unit.A) / delay, np.asarray(unit.B) / delay, unit.C, unit.D)
+        inner = ct.series(scaled, inner)
     ai, bi, ci, di = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (inner.A, inner.B, inner.C, inner.D))
     m = ai.shape[0] if ai.size else 0
     n = 2 + m

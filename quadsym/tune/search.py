@@ -369,6 +369,14 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
     for g in group_list:
         res = solve_group(problems[g], v.mass, v.gravity, rate, nlp_limits, objective, start_values[g], missions,
                           fix, bounds)
+        # far outside the feasible set (a start tuned on another, faster inner loop) the Newton-refined poles
+        # may follow the wrong roots and IPOPT reports the problem infeasible: start it again, slower
+        for factor in (0.5, 0.25, 0.125):
+            if res.success or (fix and "wn" in fix):
+                break
+            w, z, lam = start_values[g]
+            res = solve_group(problems[g], v.mass, v.gravity, rate, nlp_limits, objective, (w * factor, z, lam * factor),
+                              missions, fix, bounds)
         if not res.success:
             name = _diagnose(problems[g], design, rate, nlp_limits, objective, start_values[g], missions, fix,
                              bounds, g)
