@@ -257,7 +257,7 @@ def parametric_inner(gravity, model, pade_order=None):
     return LinearInner(model.kind, axes, gravity, model)
 
 
-def linear_inner(design, inner=None):
+def linear_inner(design, inner=None, pade_order=None):
     """The linear view the tuner uses of the inner model ``inner`` names (by default the design's own).
 
     Parameters
@@ -268,6 +268,8 @@ def linear_inner(design, inner=None):
         None: the design's ``[inner]`` (builtin: the simulated loop linearised; parametric: its
         channels); a number: a first-order attitude lag (s) on every axis; an inner model: that one
         in place of the design's.
+    pade_order : int, optional
+        Pade order of a parametric channel's delay (:func:`parametric_inner`; default verify's).
 
     Returns
     -------
@@ -284,4 +286,4 @@ def linear_inner(design, inner=None):
         return lag_inner(design.vehicle.gravity, inner)
     if design.inner.builtin:
         return builtin_inner(design)
-    return parametric_inner(design.vehicle.gravity, design.inner)
+    return parametric_inner(design.vehicle.gravity, design.inner, pade_order)

@@ -233,7 +233,13 @@ def solve_group(problems, mass, gravity, rate, limits, objective="decay", start=
             if name not in limits:
                 continue
             chi_w = _chi(_shifted_polynomial(model, rate), p, i, d)
+            # as the certificate: the sampled outer loop is measured from the continuous outer loop's
+            # counterparts of the designed poles (the designed ones themselves with an ideal inner loop);
+            # how far the inner model moves them is loop_tolerance's
+            chi_c = _chi(loop_polynomial(model), p, i, d) if name == "sampled_tolerance" else None
             for label, s_d in designed:
+                if chi_c is not None:
+                    s_d = _newton(chi_c, s_d)
                 mag = ca.exp(s_d[0] * period)
                 w_d = (mag * ca.cos(s_d[1] * period) - 1, mag * ca.sin(s_d[1] * period))
                 w_f = _newton(chi_w, w_d)

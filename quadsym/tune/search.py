@@ -32,6 +32,9 @@ GROUPS = {"xy+z": (("x", "y"), ("z",)), "xyz": (("x", "y", "z"),)}
 
 _MAX_ITERATIONS = 10
 
+#: Pade order of a parametric inner model's delay in the NLP (the validation uses verify's).
+_NLP_PADE = 2
+
 
 class NoFeasibleDesign(Exception):
     """No design satisfies the constraints (``quadsym tune`` exits 1).
@@ -360,8 +363,14 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         return certify_design(candidate, rate, attitude_lag, fly, point_estimate=point_estimate, samples=samples,
                               seed=interval_seed)
 
+    # the NLP's models: a delay by a second-order Pade (as the NLP's Newton-refined roots need: with verify's
+    # sixth order the sampled polynomial's roots cluster and the Newton steps from the designed poles went
+    # astray, calling feasible designs infeasible); every candidate is then validated on verify's models
+    nlp_pairs = model_pairs if design.inner.builtin else [
+        (linear_inner(d, pade_order=_NLP_PADE), om if lag else linear_inner(d, pade_order=_NLP_PADE))
+        for d, (_, om) in zip(variants, model_pairs)]
     problems = {g: [AxisProblem(a, cm.axes[a], om.axes[a], om.axes[a].lag if om.axes[a].lag > 0
-                                else cm.axes[a].lag) for cm, om in model_pairs for a in g] for g in group_list}
+                                else cm.axes[a].lag) for cm, om in nlp_pairs for a in g] for g in group_list}
     nlp_limits = {k: limits[k] for k in ("decay_margin", "loop_tolerance", "sampled_loop_tolerance",
                                          "sampled_tolerance", "lag_ratio", "phase_margin")}
     start_values = {g: _group_values(design, g) for g in group_list}
