@@ -154,7 +154,8 @@ def summary_lines(result):
     lines.append(result.note)
     from quadsym.verify.certificate import interval_line
 
-    lines.append(interval_line(result.certificate))
+    if not result.tuned.inner.builtin:  # over which models of the identified inner loop it is certified
+        lines.append(interval_line(result.certificate))
     lines.append("certificate: start " + ("PASS" if result.start_certificate.passed else "FAIL") + ", tuned "
                  + ("PASS" if result.certificate.passed else "FAIL"))
     return lines
