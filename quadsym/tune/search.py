@@ -32,6 +32,9 @@ GROUPS = {"xy+z": (("x", "y"), ("z",)), "xyz": (("x", "y", "z"),)}
 
 _MAX_ITERATIONS = 10
 
+#: Pade order of a parametric inner model's delay in the NLP (the validation uses verify's).
+_NLP_PADE = 2
+
 
 class NoFeasibleDesign(Exception):
     """No design satisfies the constraints (``quadsym tune`` exits 1).
@@ -360,8 +363,14 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
         return certify_design(candidate, rate, attitude_lag, fly, point_estimate=point_estimate, samples=samples,
                               seed=interval_seed)
 
+    # the NLP's models: a delay by a second-order Pade (as the NLP's Newton-refined roots need: with verify's
+    # sixth order the sampled polynomial's roots cluster and the Newton steps from the designed poles went
+    # astray, calling feasible designs infeasible); every candidate is then validated on verify's models
+    nlp_pairs = model_pairs if design.inner.builtin else [
+        (linear_inner(d, pade_order=_NLP_PADE), om if lag else linear_inner(d, pade_order=_NLP_PADE))
+        for d, (_, om) in zip(variants, model_pairs)]
     problems = {g: [AxisProblem(a, cm.axes[a], om.axes[a], om.axes[a].lag if om.axes[a].lag > 0
-                                else cm.axes[a].lag) for cm, om in model_pairs for a in g] for g in group_list}
+                                else cm.axes[a].lag) for cm, om in nlp_pairs for a in g] for g in group_list}
     nlp_limits = {k: limits[k] for k in ("decay_margin", "loop_tolerance", "sampled_loop_tolerance",
                                          "sampled_tolerance", "lag_ratio", "phase_margin")}
     start_values = {g: _group_values(design, g) for g in group_list}
@@ -369,6 +378,14 @@ def tune(design, rate=100.0, objective="decay", constraints=None, inner=None, mi
     for g in group_list:
         res = solve_group(problems[g], v.mass, v.gravity, rate, nlp_limits, objective, start_values[g], missions,
                           fix, bounds)
+        # far outside the feasible set (a start tuned on another, faster inner loop) the Newton-refined poles
+        # may follow the wrong roots and IPOPT reports the problem infeasible: start it again, slower
+        for factor in (0.5, 0.25, 0.125):
+            if res.success or (fix and "wn" in fix):
+                break
+            w, z, lam = start_values[g]
+            res = solve_group(problems[g], v.mass, v.gravity, rate, nlp_limits, objective, (w * factor, z, lam * factor),
+                              missions, fix, bounds)
         if not res.success:
             name = _diagnose(problems[g], design, rate, nlp_limits, objective, start_values[g], missions, fix,
                              bounds, g)
