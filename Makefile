@@ -45,8 +45,9 @@ demo: $(DEMO_STAMP)
 	@echo "report: $(OUT)/report.md"
 
 # pytest exits 5 when it collects no test: that fails this target like any other failure.
+# On every core (pytest-xdist), a test file per worker: module fixtures are built once.
 test: $(STAMP)
-	$(BIN)/pytest
+	$(BIN)/pytest -n auto --dist loadfile
 
 # The edit loop: the suite without its slowest files (the demo run, notebooks, C fuzzing).
 test-fast: $(STAMP)

@@ -92,10 +92,11 @@ int main(void) {
               fabs((double)(cmd.thrust - params.outer[0] * params.outer[1])) < 1e-4 * (double)cmd.thrust,
               "corrupted setpoint: hover command");
     }
-    /* the saturation checks below use setpoints far outside the envelope: widen it */
-    params.outer[QUADSYM_N_OUTER_PARAMS - 3] = (quadsym_real)1e30;
-    params.outer[QUADSYM_N_OUTER_PARAMS - 2] = (quadsym_real)1e30;
-    params.outer[QUADSYM_N_OUTER_PARAMS - 1] = (quadsym_real)1e30;
+    /* the saturation checks below use setpoints far outside the default envelope: widen it to the largest
+       the parameter ranges allow (1 km/s, 1e4 m/s^2, 1e7 m: quadsym.export.functions.RANGES) */
+    params.outer[QUADSYM_N_OUTER_PARAMS - 3] = (quadsym_real)1e3;
+    params.outer[QUADSYM_N_OUTER_PARAMS - 2] = (quadsym_real)1e4;
+    params.outer[QUADSYM_N_OUTER_PARAMS - 1] = (quadsym_real)1e7;
     CHECK(quadsym_init(&ctrl, &params) == 0, "a wide envelope accepted");
     setpoint_at(&sp, 0, 0, (quadsym_real)0.75);
     quadsym_reset(&ctrl, &s, &sp);
@@ -124,7 +125,7 @@ int main(void) {
     CHECK(finite_command(&cmd) && (st & (QUADSYM_STATUS_THRUST_LIMITED | QUADSYM_STATUS_FZ_FLOOR)),
           "negative f_z: flagged, finite");
     CHECK(fabs((double)(cmd.thrust - thrust_min)) <= 1e-6 * (double)thrust_min, "negative f_z: minimum thrust");
-    sp.acceleration[2] = 1e6;
+    sp.acceleration[2] = 5e3;  /* inside the widened envelope, far beyond the thrust limit */
     st = quadsym_outer_step(&ctrl, &s, &sp, 1, &cmd);
     CHECK(cmd.thrust <= thrust_max * (1 + 1e-6) && (st & QUADSYM_STATUS_THRUST_LIMITED), "thrust capped");
 
