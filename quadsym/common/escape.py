@@ -18,7 +18,11 @@ Markdown heading or table cell, or end a TOML string.
 
 import re
 
+from quadsym.common.docs import shared_doc
 from quadsym.common.errors import ParameterError
+
+#: The parameter every escape takes, documented once.
+_TEXT = shared_doc(text="text : object\n    The text (``str()`` of it is written).")
 
 __all__ = ["NAME_RULE", "check_name", "c_comment", "c_string", "markdown_text", "markdown_code", "toml_string",
            "file_name"]
@@ -66,13 +70,11 @@ def _printable_ascii(text, replacement="?"):
     return "".join(c if " " <= c <= "~" else replacement for c in str(text))
 
 
+@_TEXT
 def c_comment(text):
     """``text`` made safe inside a C block comment: one line, printable ASCII, no ``*/``, ``/*`` or trigraph.
 
-    Parameters
-    ----------
-    text : object
-        The text (``str()`` of it is written).
+    {{Parameters: text}}
 
     Returns
     -------
@@ -93,15 +95,13 @@ def c_comment(text):
     return out
 
 
+@_TEXT
 def c_string(text):
     """``text`` as a C string literal, quotes included: printable ASCII kept, everything else an octal escape.
 
     ``?`` is escaped too, so that no trigraph forms (``-std=c99`` enables them).
 
-    Parameters
-    ----------
-    text : object
-        The text (``str()`` of it is written).
+    {{Parameters: text}}
 
     Returns
     -------
@@ -128,14 +128,12 @@ def c_string(text):
 _MARKDOWN_SPECIAL = re.compile(r"([\\`*_{}\[\]()#+\-.!|<>&~])")
 
 
+@_TEXT
 def markdown_text(text):
     """``text`` as literal Markdown text on one line: line breaks folded, every punctuation that means something
     escaped with a backslash (CommonMark), so it cannot start a heading, a list, a table cell, a link or HTML.
 
-    Parameters
-    ----------
-    text : object
-        The text (``str()`` of it is written).
+    {{Parameters: text}}
 
     Returns
     -------
@@ -150,14 +148,12 @@ def markdown_text(text):
     return _MARKDOWN_SPECIAL.sub(r"\\\1", " ".join(str(text).split()))
 
 
+@_TEXT
 def markdown_code(text):
     """``text`` as an inline Markdown code span, backticks included: one line, fenced by more backticks than
     the longest run inside (CommonMark 6.1), ``|`` escaped so that the span stays one table cell.
 
-    Parameters
-    ----------
-    text : object
-        The text (``str()`` of it is written).
+    {{Parameters: text}}
 
     Returns
     -------
@@ -179,13 +175,11 @@ def markdown_code(text):
     return f"{fence}{body}{fence}"
 
 
+@_TEXT
 def toml_string(text):
     """``text`` as a TOML basic string, quotes included (TOML 1.0 escapes; control characters as ``\\uXXXX``).
 
-    Parameters
-    ----------
-    text : object
-        The text (``str()`` of it is written).
+    {{Parameters: text}}
 
     Returns
     -------

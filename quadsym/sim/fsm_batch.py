@@ -15,7 +15,16 @@ import math
 
 import numpy as np
 
+from quadsym.common.docs import shared_doc
 from quadsym.sim.fsm import FlightMode, FsmConfig
+
+#: The parameters of every command to the machines of a batch, documented once.
+_COMMAND = shared_doc(command="""mask : numpy.ndarray of bool, shape (B,)
+    The flights the command goes to.
+t : float
+    Time of the command (s).
+position : numpy.ndarray, shape (B, 3)
+    Each flight's measured position (m), the new anchor of its reference.""")
 
 __all__ = ["MODES", "BatchMachine", "ramp"]
 
@@ -150,34 +159,22 @@ class BatchMachine:
         table[list(modes)] = True
         return table[self.mode]
 
+    @_COMMAND
     def takeoff(self, mask, t, position):
         """The Take-off command to the flights of ``mask`` (accepted in IDLE) at ``t`` from ``position`` (B, 3).
 
-        Parameters
-        ----------
-        mask : numpy.ndarray of bool, shape (B,)
-            The flights the command goes to.
-        t : float
-            Time of the command (s).
-        position : numpy.ndarray, shape (B, 3)
-            Each flight's measured position (m), the new anchor of its reference.
+        {{Parameters: command}}
         """
         mask = mask & self._is(_IDLE)
         self._position[mask] = position[mask]
         self._last_fresh_t[mask] = t
         self._switch(mask, t, _TAKEOFF, "command takeoff", anchor=position)
 
+    @_COMMAND
     def track(self, mask, t, position):
         """The Track command (accepted in HOVER with fresh data); returns the flights that switched.
 
-        Parameters
-        ----------
-        mask : numpy.ndarray of bool, shape (B,)
-            The flights the command goes to.
-        t : float
-            Time of the command (s).
-        position : numpy.ndarray, shape (B, 3)
-            Each flight's measured position (m), the new anchor of its reference.
+        {{Parameters: command}}
 
         Returns
         -------
@@ -189,17 +186,11 @@ class BatchMachine:
         self._switch(mask, t, _PATH_TRACK, "command track", anchor=position)
         return mask
 
+    @_COMMAND
     def safe_land(self, mask, t, position):
         """The Safe-land command (accepted in TAKEOFF, HOVER, PATH_TRACK).
 
-        Parameters
-        ----------
-        mask : numpy.ndarray of bool, shape (B,)
-            The flights the command goes to.
-        t : float
-            Time of the command (s).
-        position : numpy.ndarray, shape (B, 3)
-            Each flight's measured position (m), the new anchor of its reference.
+        {{Parameters: command}}
         """
         mask = mask & self._is(*_FLYING)
         self._position[mask] = position[mask]
