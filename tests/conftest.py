@@ -1,4 +1,4 @@
-"""Shared fixtures: the repository root, the installed CLI, a seeded RNG."""
+"""Shared fixtures: the repository root, the installed CLI, a seeded RNG, the figures a test saves."""
 
 import os
 import shutil
@@ -37,3 +37,28 @@ def clean_env():
     env = dict(os.environ)
     env.pop("PYTHONPATH", None)
     return env
+
+
+@pytest.fixture
+def saved(monkeypatch):
+    """The Figure objects the code under test saves, instead of only their PNGs."""
+    import matplotlib.figure
+
+    figures = []
+    original = matplotlib.figure.Figure.savefig
+
+    def keep(self, *args, **kwargs):
+        figures.append(self)
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
+    return figures
+
+
+@pytest.fixture(scope="module")
+def certificate():
+    """The default design's certificate without flights (once per test file)."""
+    from quadsym import preset
+    from quadsym.verify.certificate import certify
+
+    return certify(preset("ardrone2"), fly=False)

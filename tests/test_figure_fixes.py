@@ -1,30 +1,8 @@
 """Figures a person can read: insets clear of the axes' labels, equal curves still visible, one unit per axis."""
 
-import matplotlib.figure
 import pytest
 
 from quadsym import preset
-
-
-@pytest.fixture
-def saved(monkeypatch):
-    """The Figure objects the code under test saves, instead of only their PNGs."""
-    figures = []
-    original = matplotlib.figure.Figure.savefig
-
-    def keep(self, *args, **kwargs):
-        figures.append(self)
-        return original(self, *args, **kwargs)
-
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
-    return figures
-
-
-@pytest.fixture(scope="module")
-def certificate():
-    from quadsym.verify.certificate import certify
-
-    return certify(preset("ardrone2"), fly=False)
 
 
 def test_pole_map_insets_leave_room_for_their_tick_labels(certificate, saved, tmp_path):

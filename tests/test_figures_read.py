@@ -4,33 +4,10 @@ panels saying what happened. Checked on the matplotlib Figure objects the code s
 
 from types import SimpleNamespace
 
-import matplotlib.figure
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-from quadsym import preset
-
-
-@pytest.fixture
-def saved(monkeypatch):
-    """The Figure objects the code under test saves, instead of only their PNGs."""
-    figures = []
-    original = matplotlib.figure.Figure.savefig
-
-    def keep(self, *args, **kwargs):
-        figures.append(self)
-        return original(self, *args, **kwargs)
-
-    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
-    return figures
-
-
-@pytest.fixture(scope="module")
-def certificate():
-    from quadsym.verify.certificate import certify
-
-    return certify(preset("ardrone2"), fly=False)
 
 
 def legend_clear_of_every_axes(fig):
